@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.18)
+project(geodesia LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Pure C++ core: no Python headers. Explicit source list.
+add_library(geodesia_core STATIC
+  src/cpp/core/mesh_connectivity.cpp
+  src/cpp/core/graph_distance.cpp
+)
+target_include_directories(geodesia_core PUBLIC src/cpp/core)
+if(MSVC)
+  target_compile_options(geodesia_core PRIVATE /W4)
+else()
+  target_compile_options(geodesia_core PRIVATE -Wall -Wextra -O3)
+endif()
+
+find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+nanobind_add_module(_core NB_STATIC
+  src/cpp/bindings/module.cpp
+  src/cpp/bindings/bind_mesh.cpp
+  src/cpp/bindings/bind_graph.cpp
+)
+target_link_libraries(_core PRIVATE geodesia_core)
+install(TARGETS _core LIBRARY DESTINATION geodesia)

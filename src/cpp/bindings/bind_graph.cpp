@@ -1,0 +1,54 @@
+// Bindings for graph (Dijkstra) distances: convert, release the GIL, call; no logic.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cmath>
+#include <tuple>
+
+#include "graph_distance.h"
+#include "numpy_util.h"
+
+namespace nb = nanobind;
+using geodesia::EdgeGraph;
+using geodesia::index_t;
+using geodesia::bindings::to_numpy;
+
+template <class T>
+using Vector = nb::ndarray<const T, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+void bind_graph(nb::module_& m) {
+  nb::class_<EdgeGraph>(m, "EdgeGraph")
+      .def("__init__",
+           [](EdgeGraph* self, const geodesia::MeshConnectivity& mesh, Vector<double> weights) {
+             const double* data = weights.data();
+             const auto n = static_cast<std::int64_t>(weights.shape(0));
+             nb::gil_scoped_release release;
+             new (self) EdgeGraph(EdgeGraph::from_mesh(mesh, data, n));
+           },
+           nb::arg("mesh"), nb::arg("edge_weights"))
+      .def_prop_ro("n_vertices", &EdgeGraph::n_vertices)
+      .def("dijkstra",
+           [](const EdgeGraph& graph, Vector<index_t> seed_vertices, Vector<double> seed_distances,
+              Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets) {
+             const std::size_t k = seed_vertices.shape(0);
+             if (seed_distances.shape(0) != k || seed_labels.shape(0) != k)
+               throw std::invalid_argument("seed arrays must have equal lengths");
+             if (std::isnan(max_distance)) throw std::invalid_argument("max_distance is NaN");
+             std::vector<geodesia::DijkstraSeed> seeds(k);
+             for (std::size_t i = 0; i < k; ++i)
+               seeds[i] = {seed_vertices(i), seed_distances(i), seed_labels(i)};
+             geodesia::DijkstraOptions options;
+             options.max_distance = max_distance;
+             options.targets.assign(targets.data(), targets.data() + targets.shape(0));
+             geodesia::DijkstraResult r;
+             {
+               nb::gil_scoped_release release;
+               r = geodesia::dijkstra(graph, seeds, options);
+             }
+             return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.predecessor)),
+                                    to_numpy(std::move(r.label)));
+           },
+           nb::arg("seed_vertices"), nb::arg("seed_distances"), nb::arg("seed_labels"),
+           nb::arg("max_distance"), nb::arg("targets"));
+}

@@ -1,0 +1,13 @@
+// The private extension geodesia._core: one bind_<family> call per algorithm family.
+#include <nanobind/nanobind.h>
+
+namespace nb = nanobind;
+
+void bind_mesh(nb::module_& m);
+void bind_graph(nb::module_& m);
+
+NB_MODULE(_core, m) {
+  m.doc() = "geodesia's compiled core (private; use the geodesia package)";
+  bind_mesh(m);
+  bind_graph(m);
+}

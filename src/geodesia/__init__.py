@@ -1,0 +1,23 @@
+"""geodesia: geodesic distances and paths on triangle meshes and grids."""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+from . import examples
+from .distance import GraphSolver, distance
+from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
+from .io import load, save, save_field
+from .mesh import TriangleMesh, VertexType
+from .paths import geodesic_path
+from .points import SurfacePoint, SurfacePoints
+from .results import Path, PropagationResult
+
+try:
+    __version__ = _version("geodesia")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = [
+    "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
+    "distance", "GraphSolver", "geodesic_path", "load", "save", "save_field", "examples",
+    "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
+]

@@ -1,0 +1,197 @@
+"""The ``geodesia`` command: ``info``, ``distance`` and ``demo``.
+
+Errors are one line on stderr and exit status 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from pathlib import Path as FilePath
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import examples
+from .distance import SOLVERS, distance
+from .errors import GeodesiaError, GeodesiaWarning
+from .io import load, save, save_field
+from .mesh import TriangleMesh
+from .points import SurfacePoint
+
+_FIELD_FORMATS = (".npy", ".txt", ".csv")
+
+
+def mesh_report(mesh: TriangleMesh) -> dict[str, Any]:
+    """The facts ``geodesia info`` prints, as a dict."""
+    return {
+        "vertices": mesh.n_vertices,
+        "faces": mesh.n_faces,
+        "edges": mesh.n_edges,
+        "components": mesh.n_components,
+        "boundary_loops": len(mesh.boundary_loops),
+        "boundary_edges": int(len(mesh.boundary_edges)),
+        "closed": mesh.is_closed,
+        "manifold": mesh.is_manifold,
+        "nonmanifold_edges": int(len(mesh.nonmanifold_edges)),
+        "nonmanifold_vertices": int(len(mesh.nonmanifold_vertices)),
+        "inconsistently_oriented_edges": int(len(mesh.inconsistent_edges)),
+        "unreferenced_vertices": int(len(mesh.unreferenced_vertices)),
+        "degenerate_faces": int(len(mesh.degenerate_faces)),
+        "euler_characteristic": mesh.euler_characteristic,
+        "genus": mesh.genus,
+        "mean_edge_length": mesh.mean_edge_length,
+        "bounding_box": mesh.bounding_box.tolist(),
+    }
+
+
+def _print_report(report: dict[str, Any], name: str) -> None:
+    print(f"{name}")
+    for key, value in report.items():
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"  {key.replace('_', ' '):30s} {value}")
+
+
+def _load_quietly(path: str) -> TriangleMesh:
+    with warnings.catch_warnings():  # info reports degenerate faces itself
+        warnings.simplefilter("ignore", GeodesiaWarning)
+        return load(path)
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    mesh = _load_quietly(args.mesh)
+    report = mesh_report(mesh)
+    if args.json:
+        print(json.dumps(report))
+    else:
+        _print_report(report, args.mesh)
+    return 0
+
+
+def _parse_sources(args: argparse.Namespace) -> list[Any]:
+    sources: list[Any] = [int(s) for s in args.source or []]
+    for face, *bary in args.source_point or []:
+        sources.append(SurfacePoint(int(face), [float(b) for b in bary]))
+    if not sources:
+        raise GeodesiaError("give at least one --source VERTEX or --source-point FACE B0 B1 B2")
+    return sources
+
+
+def _write_output(out: str, mesh: TriangleMesh, d: np.ndarray) -> None:
+    if FilePath(out).suffix.lower() in _FIELD_FORMATS:
+        save_field(out, d)
+    else:
+        save(out, mesh, vertex_data={"distance": d})
+
+
+def _summary(d: np.ndarray, seconds: float) -> str:
+    finite = d[np.isfinite(d)]
+    unreachable = len(d) - len(finite)
+    return (f"distance: {len(finite)} vertices reached, {unreachable} unreachable; "
+            f"max {finite.max():.6g}, mean {finite.mean():.6g}; {seconds * 1e3:.1f} ms")
+
+
+def _cmd_distance(args: argparse.Namespace) -> int:
+    mesh = _load_quietly(args.mesh)
+    sources = _parse_sources(args)
+    t0 = time.perf_counter()
+    d = distance(mesh, sources, method=args.method, max_distance=args.max_distance)
+    seconds = time.perf_counter() - t0
+    print(f"{args.mesh}: {mesh.n_vertices} vertices, {mesh.n_faces} faces; method {args.method}")
+    print(_summary(d, seconds))
+    if args.output:
+        _write_output(args.output, mesh, d)
+        print(f"wrote {args.output}")
+    return 0
+
+
+_DEMO_MESHES = {
+    "icosphere": lambda: examples.icosphere(4),
+    "cylinder": lambda: examples.cylinder(64, 33),
+    "cone": lambda: examples.cone(64, 24),
+    "plane_with_hole": lambda: examples.plane_with_hole(51),
+    "torus": lambda: examples.torus(96, 48),
+}
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    mesh = _DEMO_MESHES[args.mesh]()
+    out_dir = FilePath(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    source = 0
+    t0 = time.perf_counter()
+    d = distance(mesh, source, method=args.method)
+    seconds = time.perf_counter() - t0
+    print(f"demo: {args.mesh} with {mesh.n_vertices} vertices and {mesh.n_faces} faces, "
+          f"source vertex {source}, method {args.method}")
+    print(_summary(d, seconds))
+    if mesh.has_analytic_distance:
+        truth = mesh.analytic_distance(source)
+        err = np.abs(d - truth)
+        kind = "exact" if mesh.analytic_is_exact else "smooth-limit"
+        print(f"error against the {kind} geodesic distance: mean {err.mean() / truth.max():.2%}, "
+              f"max {err.max() / truth.max():.2%} of the largest distance")
+    field_path = out_dir / "demo_distance.npy"
+    save_field(field_path, d)
+    save(out_dir / "demo_distance.ply", mesh, vertex_data={"distance": d})
+    print(f"wrote {field_path} and {out_dir / 'demo_distance.ply'}")
+    from . import viz
+
+    # Look at the source from 50 degrees off, so near and far distances both show.
+    p = mesh.vertices[source]
+    azim = float(np.degrees(np.arctan2(p[1], p[0]))) + 50
+    elev = float(np.degrees(np.arcsin(np.clip(p[2] / (np.linalg.norm(p) + 1e-300), -1, 1))))
+    try:
+        print(f"wrote {viz.render_png(mesh, d, out_dir / 'demo.png', elev=elev, azim=azim)}")
+    except GeodesiaError as exc:
+        print(f"no PNG: {exc}")
+    try:
+        print(f"wrote {viz.show(mesh, d, out_dir / 'demo.html')}")
+    except GeodesiaError as exc:
+        print(f"no HTML view: {exc}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="geodesia", description="Geodesic distances on triangle meshes.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("info", help="counts, boundary, manifoldness, genus and bad elements of a mesh")
+    p.add_argument("mesh")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_cmd_info)
+
+    p = sub.add_parser("distance", help="distance field from sources")
+    p.add_argument("mesh")
+    p.add_argument("--source", "-s", action="append", type=int, metavar="VERTEX", help="source vertex (repeatable)")
+    p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
+                   help="source inside a face, by barycentric coordinates (repeatable)")
+    p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
+    p.add_argument("--max-distance", type=float, default=None)
+    p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
+    p.set_defaults(run=_cmd_distance)
+
+    p = sub.add_parser("demo", help="run on a built-in example mesh and write a field and pictures")
+    p.add_argument("--mesh", default="icosphere", choices=sorted(_DEMO_MESHES))
+    p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
+    p.add_argument("--out-dir", default="geodesia-demo")
+    p.set_defaults(run=_cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args))
+    except (GeodesiaError, ValueError, OSError) as exc:
+        print(f"geodesia: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""Distance methods, one module each, and the one-off `distance` function."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..mesh import TriangleMesh
+from .graph import GraphSolver
+
+__all__ = ["distance", "GraphSolver", "SOLVERS"]
+
+# method name -> solver class; each later method family registers itself here.
+SOLVERS: dict[str, type] = {"graph": GraphSolver}
+
+
+def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:
+    """Geodesic distance from ``sources`` to every vertex of ``mesh``.
+
+    Exactly ``SOLVERS[method](mesh, **solver_options).distance(sources, **query_options)``.
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+    sources : int, sequence of int, SurfacePoint, SurfacePoints, or a list mixing them
+    method : str
+        One of ``sorted(geodesia.distance.SOLVERS)``.
+    **options
+        ``max_distance`` and ``targets`` go to the query; the rest to the solver's constructor.
+
+    Returns
+    -------
+    (n_vertices,) float64; ``inf`` where unreachable.
+    """
+    if method not in SOLVERS:
+        raise InputError(f"distance: unknown method {method!r}; available: {', '.join(sorted(SOLVERS))}")
+    query_keys = {"max_distance", "targets"}
+    query = {k: v for k, v in options.items() if k in query_keys}
+    ctor = {k: v for k, v in options.items() if k not in query_keys}
+    return SOLVERS[method](mesh, **ctor).distance(sources, **query)

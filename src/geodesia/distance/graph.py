@@ -1,0 +1,163 @@
+"""Graph distances: Dijkstra's algorithm on the edge graph of the mesh.
+
+The graph distance is the length of the shortest path *along edges*. It is an upper bound of the
+geodesic distance that does **not** converge to it under refinement: on a regular grid the edge
+directions bias the metric (the "pernicious test case" of the MIT lecture, seed 000). Use it as a
+fast, robust baseline or initial guess; it works on any mesh, manifold or not.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..mesh import TriangleMesh
+from ..points import PointSet, SurfacePoints, as_points
+from ..results import Path, PropagationResult
+
+__all__ = ["GraphSolver"]
+
+_NO_TARGETS = np.zeros(0, dtype=np.int32)
+
+
+def _check_max_distance(max_distance: Any, where: str) -> float:
+    if max_distance is None:
+        return np.inf
+    try:
+        value = float(max_distance)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: max_distance must be a number or None; got {max_distance!r}") from None
+    if np.isnan(value) or value < 0:
+        raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
+    return value
+
+
+def _as_target_vertices(mesh: TriangleMesh, targets: Any, where: str) -> np.ndarray:
+    """Vertices whose settling ends the search (a face-point target needs its three corners)."""
+    if targets is None:
+        return _NO_TARGETS
+    pts = as_points(mesh, targets, where, name="targets")
+    corners = mesh.faces[pts.face[~pts.is_vertex]].ravel()
+    return np.unique(np.concatenate([pts.vertex[pts.is_vertex], corners])).astype(np.int32)
+
+
+class GraphSolver:
+    """Dijkstra distances on the edge graph, weighted by edge lengths.
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        Any mesh (non-manifold, several components and unreferenced vertices are fine).
+
+    Notes
+    -----
+    Dijkstra (1959) with a binary heap: O((n + E) log n) per query, in C++ without the GIL.
+    A face-point source reaches its face's three corners by straight segments inside the face.
+    Graph distances over-estimate geodesic distances and do not converge under refinement.
+
+    Examples
+    --------
+    >>> import geodesia as gd
+    >>> mesh = gd.examples.plane_grid(3, 3)
+    >>> gd.GraphSolver(mesh).distance(0)[8]   # Manhattan-like along grid edges and diagonals
+    1.4142135623730951
+    """
+
+    def __init__(self, mesh: TriangleMesh):
+        if not isinstance(mesh, TriangleMesh):
+            raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        self.mesh = mesh
+        self._graph = mesh.edge_graph
+
+    # -------------------------------------------------------------- queries
+    def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
+        """Distances, nearest-source labels and the shortest-path tree from ``sources``.
+
+        With ``targets``, the search stops once they are all settled: vertices not settled by then
+        get ``inf``. With ``max_distance``, vertices farther than it get ``inf``.
+        """
+        where = "GraphSolver.propagate"
+        pts = as_points(self.mesh, sources, where)
+        limit = _check_max_distance(max_distance, where)
+        target_vertices = _as_target_vertices(self.mesh, targets, where)
+        seed_v, seed_d, seed_l = self._seeds(pts)
+        dist, pred, label = self._graph.dijkstra(seed_v, seed_d, seed_l, limit, target_vertices)
+        result = PropagationResult(dist, label.astype(np.int64), pred.astype(np.int64))
+        for a in (result.distance, result.nearest_source, result.predecessor):
+            a.flags.writeable = False
+        return result
+
+    def distance(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> np.ndarray:
+        """(n_vertices,) graph distance to the nearest source; inf where unreachable."""
+        return self.propagate(sources, max_distance=max_distance, targets=targets).distance.copy()
+
+    def path(self, source: Any, target: Any) -> Path:
+        """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""
+        where = "GraphSolver.path"
+        src = as_points(self.mesh, source, where, name="source")
+        dst = as_points(self.mesh, target, where, name="target")
+        if len(src) != 1 or len(dst) != 1:
+            raise InputError(f"{where}: source and target must be single points; got {len(src)} and {len(dst)}")
+        result = self.propagate(source, targets=target)
+        return _backtrack(self.mesh, src, dst, result, where)
+
+    # -------------------------------------------------------------- helpers
+    def _seeds(self, pts: PointSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vertex sources start at 0; a face point starts its corners at the in-face distance."""
+        v = pts.is_vertex
+        labels = np.arange(len(pts), dtype=np.int32)
+        faces = pts.face[~v]
+        corners = self.mesh.faces[faces]  # (k, 3)
+        corner_pos = self.mesh.vertices[corners]
+        point_pos = np.einsum("kc,kcd->kd", pts.bary[~v], corner_pos)
+        corner_d = np.linalg.norm(corner_pos - point_pos[:, None, :], axis=2)
+        seed_v = np.concatenate([pts.vertex[v], corners.ravel()]).astype(np.int32)
+        seed_d = np.concatenate([np.zeros(int(v.sum())), corner_d.ravel()])
+        seed_l = np.concatenate([labels[v], np.repeat(labels[~v], 3)]).astype(np.int32)
+        return seed_v, seed_d, seed_l
+
+
+def _backtrack(mesh: TriangleMesh, src: PointSet, dst: PointSet, result: PropagationResult, where: str) -> Path:
+    src_pos = src.positions(mesh)[0]
+    dst_pos = dst.positions(mesh)[0]
+    # Candidate endings: the target vertex itself, or a corner of the target's face plus a segment.
+    if dst.is_vertex[0]:
+        ends = [(float(result.distance[dst.vertex[0]]), int(dst.vertex[0]))]
+    else:
+        corners = mesh.faces[dst.face[0]]
+        seg = np.linalg.norm(mesh.vertices[corners] - dst_pos, axis=1)
+        ends = [(float(result.distance[c] + s), int(c)) for c, s in zip(corners, seg)]
+    best_length, end_vertex = min(ends)
+    # Two points in one face are joined by the straight segment inside it.
+    if not src.is_vertex[0] and not dst.is_vertex[0] and src.face[0] == dst.face[0]:
+        direct = float(np.linalg.norm(dst_pos - src_pos))
+        if direct <= best_length:
+            return _make_path(mesh, [src_pos, dst_pos], [src, dst], direct)
+    if not np.isfinite(best_length):
+        raise InputError(f"{where}: target is not reachable from source (different components)")
+    chain = [end_vertex]
+    while result.predecessor[chain[-1]] >= 0:
+        chain.append(int(result.predecessor[chain[-1]]))
+    chain.reverse()
+    pieces: list[PointSet] = []
+    positions: list[np.ndarray] = []
+    if not src.is_vertex[0]:
+        pieces.append(src)
+        positions.append(src_pos)
+    chain_points = as_points(mesh, np.array(chain, dtype=np.int64), where)
+    pieces.append(chain_points)
+    positions.extend(mesh.vertices[chain])
+    if not dst.is_vertex[0]:
+        pieces.append(dst)
+        positions.append(dst_pos)
+    return _make_path(mesh, positions, pieces, best_length)
+
+
+def _make_path(mesh: TriangleMesh, positions, pieces: list[PointSet], length: float) -> Path:
+    pts = np.array(positions, dtype=np.float64).reshape(-1, 3)
+    faces = np.concatenate([p.as_surface_points(mesh).faces for p in pieces])
+    bary = np.concatenate([p.as_surface_points(mesh).barycentric for p in pieces])
+    pts.flags.writeable = False
+    return Path(points=pts, surface_points=SurfacePoints(faces, bary), length=float(length), closed=False)

@@ -1,0 +1,48 @@
+"""Structured results: frozen dataclasses with read-only arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .points import SurfacePoints
+
+__all__ = ["Path", "PropagationResult"]
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """A polyline on the surface.
+
+    Attributes
+    ----------
+    points : (k, 3) positions of the polyline's vertices.
+    surface_points : the same points as (face, barycentric) pairs.
+    length : sum of the segment lengths.
+    closed : whether the last point joins the first.
+    """
+
+    points: np.ndarray
+    surface_points: SurfacePoints
+    length: float
+    closed: bool = False
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+@dataclass(frozen=True, eq=False)
+class PropagationResult:
+    """Everything a front propagation knows about each vertex.
+
+    Attributes
+    ----------
+    distance : (n,) float64, inf where not reached.
+    nearest_source : (n,) int64 index (into the sources given) of the closest source; -1 if not reached.
+    predecessor : (n,) int64 previous vertex on the shortest path; -1 at seeds and unreached vertices.
+    """
+
+    distance: np.ndarray
+    nearest_source: np.ndarray
+    predecessor: np.ndarray
