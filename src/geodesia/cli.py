@@ -191,6 +191,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (GeodesiaError, ValueError, OSError) as exc:
         print(f"geodesia: error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:  # a bug or a third-party failure: still one line, named
+        print(f"geodesia: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -230,22 +230,26 @@ class _ConeMesh(ExampleMesh):
 
     total_angle: float
 
-    def _face_coords(self, face: int) -> np.ndarray:
+    def _face_polar(self, face: int) -> np.ndarray:
+        """(r, ψ) of a face's corners with ψ unwrapped across the seam."""
         c = self._coords[self.faces[face]].copy()
         psi = c[:, 1]
         ring = c[:, 0] > 0
-        if ring.any() and psi[ring].max() - psi[ring].min() > self.total_angle / 2:
+        if psi[ring].max() - psi[ring].min() > self.total_angle / 2:
             psi[ring & (psi < self.total_angle / 2)] += self.total_angle
-        if (~ring).any():  # the apex takes the angle of its face's other corners
-            psi[~ring] = psi[ring].mean()
-        # barycentric interpolation is linear in the plane: return Cartesian unrolled coordinates
-        return np.stack([c[:, 0] * np.cos(psi), c[:, 0] * np.sin(psi)], 1)
+        psi[~ring] = psi[ring].mean()  # the apex takes the angle of its face's other corners
+        return c
 
     def _source_coords(self, pts) -> np.ndarray:
         if pts.is_vertex[0]:
             return self._coords[pts.vertex[0]]
-        xy = pts.bary[0] @ self._face_coords(int(pts.face[0]))
-        return np.array([np.hypot(*xy), np.arctan2(xy[1], xy[0]) % self.total_angle])
+        polar = self._face_polar(int(pts.face[0]))
+        # Barycentric interpolation is linear in the unrolled plane, so interpolate Cartesian
+        # coordinates in a frame turned to the face's mean angle (no wrap at ±π).
+        ref = polar[:, 1].mean()
+        local = np.stack([polar[:, 0] * np.cos(polar[:, 1] - ref), polar[:, 0] * np.sin(polar[:, 1] - ref)], 1)
+        x, y = pts.bary[0] @ local
+        return np.array([np.hypot(x, y), (ref + np.arctan2(y, x)) % self.total_angle])
 
 
 def _cone_oracle(mesh: "_ConeMesh", p: np.ndarray) -> np.ndarray:

@@ -289,7 +289,10 @@ def save(path: str | os.PathLike, mesh: TriangleMesh, vertex_data: Mapping[str, 
             import meshio
         except ImportError:
             raise InputError(f"save: {ext!r} needs meshio (pip install 'geodesia[io]')") from None
-        meshio.write(p, meshio.Mesh(v, [("triangle", f)], point_data=fields))
+        try:
+            meshio.write(p, meshio.Mesh(v, [("triangle", f)], point_data=fields))
+        except Exception as exc:
+            raise InputError(f"save: meshio cannot write {str(p)!r}: {exc}") from None
 
 
 def _write_ply(path: FilePath, v: np.ndarray, f: np.ndarray, fields: dict[str, np.ndarray]) -> None:
@@ -316,11 +319,14 @@ def _write_ply(path: FilePath, v: np.ndarray, f: np.ndarray, fields: dict[str, n
 
 def _write_vtk(path: FilePath, v: np.ndarray, f: np.ndarray, fields: dict[str, np.ndarray]) -> None:
     with open(path, "w") as fh:
-        fh.write("# vtk DataFile Version 3.0\nwritten by geodesia\nASCII\nDATASET POLYDATA\n")
+        # UNSTRUCTURED_GRID rather than POLYDATA: ParaView reads both, meshio only this one.
+        fh.write("# vtk DataFile Version 3.0\nwritten by geodesia\nASCII\nDATASET UNSTRUCTURED_GRID\n")
         fh.write(f"POINTS {len(v)} double\n")
         np.savetxt(fh, v, fmt="%.17g")
-        fh.write(f"POLYGONS {len(f)} {4 * len(f)}\n")
+        fh.write(f"CELLS {len(f)} {4 * len(f)}\n")
         np.savetxt(fh, np.hstack([np.full((len(f), 1), 3), f]), fmt="%d")
+        fh.write(f"CELL_TYPES {len(f)}\n")
+        np.savetxt(fh, np.full(len(f), 5), fmt="%d")  # 5 = VTK_TRIANGLE
         if fields:
             fh.write(f"POINT_DATA {len(v)}\n")
             for name, a in fields.items():

@@ -1,0 +1,69 @@
+"""The geodesia command: info, distance, demo, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import geodesia as gd
+from geodesia.cli import main
+
+
+@pytest.fixture
+def mesh_file(tmp_path):
+    path = tmp_path / "torus.obj"
+    gd.save(path, gd.examples.torus(12, 8))
+    return path
+
+
+def test_info(mesh_file, capsys):
+    assert main(["info", str(mesh_file)]) == 0
+    out = capsys.readouterr().out
+    assert "genus" in out and "1" in out
+    assert main(["info", "--json", str(mesh_file)]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["vertices"] == 96 and report["faces"] == 192 and report["genus"] == 1 and report["closed"]
+
+
+def test_distance_writes_field(mesh_file, tmp_path, capsys):
+    out = tmp_path / "d.npy"
+    assert main(["distance", str(mesh_file), "--source", "0", "-o", str(out)]) == 0
+    np.testing.assert_allclose(np.load(out), gd.distance(gd.load(mesh_file), 0))
+    assert "unreachable" in capsys.readouterr().out
+
+
+def test_distance_with_surface_point_and_ply(mesh_file, tmp_path):
+    out = tmp_path / "d.ply"
+    assert main(["distance", str(mesh_file), "--source-point", "3", "0.2", "0.3", "0.5", "-o", str(out)]) == 0
+    assert out.stat().st_size > 0
+
+
+def test_demo(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    assert main(["demo", "--out-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "error against the smooth-limit geodesic distance" in out
+    assert (tmp_path / "demo.png").stat().st_size > 10_000
+    assert np.load(tmp_path / "demo_distance.npy").shape == (2562,)
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["info", "missing.obj"], "does not exist"),
+        (["distance", "MESH", "--source", "9999"], "out of range"),
+        (["distance", "MESH"], "at least one --source"),
+        (["distance", "MESH", "-s", "0", "-o", "d.unknown"], "unknown"),
+    ],
+)
+def test_errors_are_one_line(mesh_file, tmp_path, argv, message):
+    argv = [str(mesh_file) if a == "MESH" else a for a in argv]
+    proc = subprocess.run([sys.executable, "-m", "geodesia.cli", *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("geodesia: error:") and message in lines[0]
+    assert "Traceback" not in proc.stderr
