@@ -388,8 +388,10 @@ class TriangleMesh:
     @cached_property
     def bounding_box(self) -> np.ndarray:
         """(2, 3) min and max corners over referenced vertices."""
-        used = self._vertices[np.unique(self._faces)]
-        return _readonly(np.stack([used.min(axis=0), used.max(axis=0)]))
+        used = np.ones(self.n_vertices, dtype=bool)
+        used[self.unreferenced_vertices] = False
+        v = self._vertices[used] if len(self.unreferenced_vertices) else self._vertices
+        return _readonly(np.stack([v.min(axis=0), v.max(axis=0)]))
 
     @cached_property
     def diagonal(self) -> float:
@@ -400,7 +402,12 @@ class TriangleMesh:
     @cached_property
     def _face_cross(self) -> np.ndarray:
         v, f = self._vertices, self._faces
-        return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        p0 = v[f[:, 0]]
+        a, b = v[f[:, 1]] - p0, v[f[:, 2]] - p0
+        # Written out: several times faster than np.cross on large arrays.
+        return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                         a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
 
     @cached_property
     def face_areas(self) -> np.ndarray:

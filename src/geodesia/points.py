@@ -170,7 +170,11 @@ def as_points(mesh: "TriangleMesh", points: Any, where: str, name: str = "source
                 f"{where}: {label}={item!r} is not a vertex index, SurfacePoint or SurfacePoints"
             )
 
-    if isinstance(points, (SurfacePoint, SurfacePoints)) or _scalar_vertex(points):
+    if _scalar_vertex(points):  # the common case, kept cheap
+        if not 0 <= points < mesh.n_vertices:
+            raise InputError(f"{where}: {name}={points} is out of range for a mesh with {mesh.n_vertices} vertices")
+        return _finish(mesh, np.array([points], np.int64), np.array([-1], np.int64), np.zeros((1, 3)), where, name)
+    if isinstance(points, (SurfacePoint, SurfacePoints)):
         add(points, name)
     elif isinstance(points, np.ndarray) and points.ndim == 0:
         add(points[()], name)

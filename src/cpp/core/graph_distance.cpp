@@ -1,33 +1,33 @@
 #include "graph_distance.h"
 
 #include <cmath>
-#include <queue>
 #include <utility>
 
+#include "indexed_heap.h"
 #include "require.h"
 
 namespace geodesia {
 
 EdgeGraph::EdgeGraph(std::vector<index_t> offsets, std::vector<index_t> neighbors,
                      std::vector<index_t> edge_ids, std::vector<double> weights)
-    : offsets_(std::move(offsets)), neighbors_(std::move(neighbors)) {
+    : offsets_(std::move(offsets)) {
   GEODESIA_REQUIRE(!offsets_.empty() && offsets_.front() == 0, "graph offsets must start at 0");
   const index_t n = n_vertices();
   for (index_t v = 0; v < n; ++v)
     GEODESIA_REQUIRE(offsets_[v] <= offsets_[v + 1], "graph offsets decrease at vertex " << v);
-  GEODESIA_REQUIRE(static_cast<std::size_t>(offsets_.back()) == neighbors_.size() &&
-                       neighbors_.size() == edge_ids.size(),
+  GEODESIA_REQUIRE(static_cast<std::size_t>(offsets_.back()) == neighbors.size() &&
+                       neighbors.size() == edge_ids.size(),
                    "graph arrays have inconsistent sizes");
-  entry_weights_.resize(neighbors_.size());
-  for (std::size_t k = 0; k < neighbors_.size(); ++k) {
-    GEODESIA_REQUIRE(neighbors_[k] >= 0 && neighbors_[k] < n,
-                     "graph neighbour " << neighbors_[k] << " is out of range");
+  arcs_.resize(neighbors.size());
+  for (std::size_t k = 0; k < neighbors.size(); ++k) {
+    GEODESIA_REQUIRE(neighbors[k] >= 0 && neighbors[k] < n,
+                     "graph neighbour " << neighbors[k] << " is out of range");
     const index_t e = edge_ids[k];
     GEODESIA_REQUIRE(e >= 0 && static_cast<std::size_t>(e) < weights.size(),
                      "graph edge id " << e << " is out of range");
     const double w = weights[e];
     GEODESIA_REQUIRE(std::isfinite(w) && w >= 0, "edge weight " << e << " is " << w);
-    entry_weights_[k] = w;
+    arcs_[k] = {w, neighbors[k]};
   }
 }
 
@@ -49,22 +49,22 @@ DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>&
   r.predecessor.assign(n, -1);
   r.label.assign(n, -1);
 
-  using Entry = std::pair<double, index_t>;  // (distance, vertex): ties broken by vertex id
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+  // Seeds: the smallest initial distance wins (then the smallest label), and keeps its label.
+  IndexedHeap<index_t> heap(static_cast<std::size_t>(n));
   for (const DijkstraSeed& s : seeds) {
     GEODESIA_REQUIRE(s.vertex >= 0 && s.vertex < n, "seed vertex " << s.vertex << " is out of range");
     GEODESIA_REQUIRE(std::isfinite(s.distance) && s.distance >= 0,
                      "seed distance " << s.distance << " is invalid");
     if (s.distance > options.max_distance) continue;
-    if (s.distance < r.distance[s.vertex] ||
-        (s.distance == r.distance[s.vertex] && s.label < r.label[s.vertex])) {
+    index_t& label = r.label[s.vertex];  // a seed's own label, until a shorter path replaces it
+    if (s.distance < r.distance[s.vertex] || (s.distance == r.distance[s.vertex] && s.label < label)) {
       r.distance[s.vertex] = s.distance;
-      r.label[s.vertex] = s.label;
-      heap.emplace(s.distance, s.vertex);
+      label = s.label;
+      heap.push_or_decrease(s.vertex, s.distance);
     }
   }
 
-  std::vector<char> is_target, settled(n, 0);
+  std::vector<char> is_target;
   std::size_t targets_left = 0;
   if (!options.targets.empty()) {
     is_target.assign(n, 0);
@@ -76,34 +76,36 @@ DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>&
   }
 
   const auto& offsets = graph.offsets();
-  const auto& neighbors = graph.neighbors();
-  const auto& weights = graph.entry_weights();
+  const auto& arcs = graph.arcs();
   while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (settled[v] || d > r.distance[v]) continue;  // stale entry
-    settled[v] = 1;
+    const auto [d, v] = heap.pop();
+#if defined(__GNUC__)
+    // The next vertex to settle is usually the new top: fetch its arcs while relaxing v's.
+    if (!heap.empty()) __builtin_prefetch(arcs.data() + offsets[heap.top()]);
+#endif
+    // The label follows the tree: set once, when the vertex is settled.
+    const index_t p = r.predecessor[v];
+    if (p >= 0) r.label[v] = r.label[p];
     if (!is_target.empty() && is_target[v] && --targets_left == 0) break;
     for (index_t k = offsets[v]; k < offsets[v + 1]; ++k) {
-      const index_t w = neighbors[k];
-      const double nd = d + weights[k];
+      const index_t w = arcs[k].to;
+      const double nd = d + arcs[k].weight;
+      // Settled vertices never pass this test: weights are >= 0, so their distance is <= d.
       if (nd < r.distance[w] && nd <= options.max_distance) {
         r.distance[w] = nd;
         r.predecessor[w] = v;
-        r.label[w] = r.label[v];
-        heap.emplace(nd, w);
+        heap.push_or_decrease(w, nd);
       }
     }
   }
-  // With an early stop, tentative (unsettled) distances are upper bounds, not answers.
-  if (!is_target.empty()) {
+  // After an early stop, what is left in the heap is tentative (an upper bound, not an answer).
+  if (!heap.empty())
     for (index_t v = 0; v < n; ++v)
-      if (!settled[v]) {
+      if (heap.contains(v)) {
         r.distance[v] = inf;
         r.predecessor[v] = -1;
         r.label[v] = -1;
       }
-  }
   return r;
 }
 

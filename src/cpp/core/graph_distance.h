@@ -19,15 +19,19 @@ class EdgeGraph {
   static EdgeGraph from_mesh(const MeshConnectivity& mesh, const double* edge_weights,
                              std::int64_t n_weights);
 
+  // One CSR entry: the neighbour with the weight of the joining edge next to it, for locality.
+  struct Arc {
+    double weight;
+    index_t to;
+  };
+
   index_t n_vertices() const { return static_cast<index_t>(offsets_.size()) - 1; }
   const std::vector<index_t>& offsets() const { return offsets_; }
-  const std::vector<index_t>& neighbors() const { return neighbors_; }
-  // Weight per CSR entry (the edge weight copied next to its neighbour for locality).
-  const std::vector<double>& entry_weights() const { return entry_weights_; }
+  const std::vector<Arc>& arcs() const { return arcs_; }
 
  private:
-  std::vector<index_t> offsets_, neighbors_;
-  std::vector<double> entry_weights_;
+  std::vector<index_t> offsets_;
+  std::vector<Arc> arcs_;
 };
 
 struct DijkstraSeed {

@@ -1,7 +1,6 @@
 #include "mesh_connectivity.h"
 
 #include <algorithm>
-#include <array>
 #include <numeric>
 #include <limits>
 
@@ -33,20 +32,24 @@ struct CsrBuilder {
 
 void build_edges(MeshConnectivity& c) {
   const std::size_t n_half = c.faces.size();
-  // Key of each half-edge: (min, max) packed into 64 bits; sort half-edge ids by key, then id.
-  std::vector<std::uint64_t> keys(n_half);
+  // Key of each half-edge: (min, max) packed into 64 bits; sort (key, half-edge) records
+  // directly (contiguous, no indirection), ties by half-edge id.
+  struct Record {
+    std::uint64_t key;
+    index_t half_edge;
+    bool operator<(const Record& o) const { return key != o.key ? key < o.key : half_edge < o.half_edge; }
+  };
+  std::vector<Record> records(n_half);
   for (std::size_t h = 0; h < n_half; ++h) {
     std::size_t f = h / 3, i = h % 3;
     auto a = static_cast<std::uint32_t>(c.faces[3 * f + i]);
     auto b = static_cast<std::uint32_t>(c.faces[3 * f + (i + 1) % 3]);
     if (a > b) std::swap(a, b);
-    keys[h] = (static_cast<std::uint64_t>(a) << 32) | b;
+    records[h] = {(static_cast<std::uint64_t>(a) << 32) | b, static_cast<index_t>(h)};
   }
-  std::vector<index_t> order(n_half);
-  for (std::size_t h = 0; h < n_half; ++h) order[h] = static_cast<index_t>(h);
-  std::sort(order.begin(), order.end(), [&](index_t x, index_t y) {
-    return keys[x] != keys[y] ? keys[x] < keys[y] : x < y;
-  });
+  std::sort(records.begin(), records.end());
+  auto key_at = [&](std::size_t k) { return records[k].key; };
+  auto half_edge_at = [&](std::size_t k) { return records[k].half_edge; };
 
   c.face_edges.assign(n_half, 0);
   c.edges.clear();
@@ -54,16 +57,17 @@ void build_edges(MeshConnectivity& c) {
   c.edge_faces.clear();
   c.edges.reserve(n_half);  // exact for closed meshes; grows for meshes with boundary
   c.edge_faces.reserve(n_half);
+  std::vector<std::pair<index_t, index_t>> by_opposite;  // (opposite vertex, face) on one edge
   for (std::size_t begin = 0; begin < n_half;) {
     std::size_t end = begin + 1;
-    while (end < n_half && keys[order[end]] == keys[order[begin]]) ++end;
+    while (end < n_half && key_at(end) == key_at(begin)) ++end;
     const index_t e = static_cast<index_t>(c.edges.size() / 2);
-    const std::uint64_t key = keys[order[begin]];
+    const std::uint64_t key = key_at(begin);
     c.edges.push_back(static_cast<index_t>(key >> 32));
     c.edges.push_back(static_cast<index_t>(key & 0xffffffffu));
     for (std::size_t j = begin; j < end; ++j) {
-      c.face_edges[order[j]] = e;
-      c.edge_faces.push_back(order[j] / 3);
+      c.face_edges[half_edge_at(j)] = e;
+      c.edge_faces.push_back(half_edge_at(j) / 3);
     }
     c.edge_face_offsets.push_back(static_cast<index_t>(c.edge_faces.size()));
     const std::size_t run = end - begin;
@@ -71,11 +75,36 @@ void build_edges(MeshConnectivity& c) {
       c.boundary_edges.push_back(e);
     } else if (run >= 3) {
       c.nonmanifold_edges.push_back(e);
-    } else if (c.faces[order[begin]] == c.faces[order[begin + 1]]) {
+    } else if (c.faces[half_edge_at(begin)] == c.faces[half_edge_at(begin + 1)]) {
       // Consistently oriented neighbours traverse their shared edge in opposite directions.
       c.inconsistent_edges.push_back(e);
     }
+    if (run >= 2) {
+      // Faces on one edge are duplicates when their third vertices agree: sort by it.
+      by_opposite.clear();
+      for (std::size_t j = begin; j < end; ++j) {
+        const index_t h = half_edge_at(j);
+        by_opposite.emplace_back(c.faces[3 * (h / 3) + (h % 3 + 2) % 3], h / 3);
+      }
+      std::sort(by_opposite.begin(), by_opposite.end());
+      for (std::size_t j = 1; j < by_opposite.size(); ++j)
+        if (by_opposite[j].first == by_opposite[j - 1].first) {
+          c.duplicate_faces.push_back(by_opposite[j - 1].second);
+          c.duplicate_faces.push_back(by_opposite[j].second);
+        }
+    }
     begin = end;
+  }
+  // Every duplicate pair was seen on each of its three edges: keep each pair once, sorted.
+  std::vector<std::pair<index_t, index_t>> pairs;
+  for (std::size_t k = 0; k < c.duplicate_faces.size(); k += 2)
+    pairs.emplace_back(c.duplicate_faces[k], c.duplicate_faces[k + 1]);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  c.duplicate_faces.clear();
+  for (const auto& [a, b] : pairs) {
+    c.duplicate_faces.push_back(a);
+    c.duplicate_faces.push_back(b);
   }
   c.edges.shrink_to_fit();
   // Edge-face lists are sorted by face id because half-edge ids grow with face id within a key.
@@ -105,25 +134,6 @@ void build_vertex_adjacency(MeshConnectivity& c) {
     index_t a = c.edges[2 * e], b = c.edges[2 * e + 1];
     c.vertex_neighbor_edges[csr.push(a, b)] = e;
     c.vertex_neighbor_edges[csr.push(b, a)] = e;
-  }
-}
-
-// Faces on the same three vertices, in any order: sort faces by their sorted vertex triple.
-void find_duplicate_faces(MeshConnectivity& c) {
-  std::vector<std::array<index_t, 3>> triples(c.n_faces);
-  for (index_t f = 0; f < c.n_faces; ++f) {
-    triples[f] = {c.faces[3 * f], c.faces[3 * f + 1], c.faces[3 * f + 2]};
-    std::sort(triples[f].begin(), triples[f].end());
-  }
-  std::vector<index_t> order(c.n_faces);
-  std::iota(order.begin(), order.end(), index_t(0));
-  std::sort(order.begin(), order.end(), [&](index_t x, index_t y) {
-    return triples[x] != triples[y] ? triples[x] < triples[y] : x < y;
-  });
-  for (index_t k = 1; k < c.n_faces; ++k) {
-    if (triples[order[k]] != triples[order[k - 1]]) continue;
-    c.duplicate_faces.push_back(order[k - 1]);
-    c.duplicate_faces.push_back(order[k]);
   }
 }
 
@@ -243,7 +253,6 @@ MeshConnectivity build_connectivity(const std::int64_t* faces, std::int64_t n_fa
                      "face " << f << " repeats a vertex");
   }
   build_edges(c);
-  find_duplicate_faces(c);
   build_vertex_adjacency(c);
   find_nonmanifold_vertices(c);
   build_components(c);

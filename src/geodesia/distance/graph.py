@@ -78,12 +78,7 @@ class GraphSolver:
         With ``targets``, the search stops once they are all settled: vertices not settled by then
         get ``inf``. With ``max_distance``, vertices farther than it get ``inf``.
         """
-        where = "GraphSolver.propagate"
-        pts = as_points(self.mesh, sources, where)
-        limit = _check_max_distance(max_distance, where)
-        target_vertices = _as_target_vertices(self.mesh, targets, where)
-        seed_v, seed_d, seed_l = self._seeds(pts)
-        dist, pred, label = self._graph.dijkstra(seed_v, seed_d, seed_l, limit, target_vertices)
+        dist, pred, label = self._run(sources, max_distance, targets, "GraphSolver.propagate")
         result = PropagationResult(dist, label.astype(np.int64), pred.astype(np.int64))
         for a in (result.distance, result.nearest_source, result.predecessor):
             a.flags.writeable = False
@@ -91,7 +86,13 @@ class GraphSolver:
 
     def distance(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> np.ndarray:
         """(n_vertices,) graph distance to the nearest source; inf where unreachable."""
-        return self.propagate(sources, max_distance=max_distance, targets=targets).distance.copy()
+        return self._run(sources, max_distance, targets, "GraphSolver.distance")[0]
+
+    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
+        pts = as_points(self.mesh, sources, where)
+        limit = _check_max_distance(max_distance, where)
+        target_vertices = _as_target_vertices(self.mesh, targets, where)
+        return self._graph.dijkstra(*self._seeds(pts), limit, target_vertices)
 
     def path(self, source: Any, target: Any) -> Path:
         """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""
@@ -108,6 +109,8 @@ class GraphSolver:
         """Vertex sources start at 0; a face point starts its corners at the in-face distance."""
         v = pts.is_vertex
         labels = np.arange(len(pts), dtype=np.int32)
+        if v.all():
+            return pts.vertex.astype(np.int32), np.zeros(len(pts)), labels
         faces = pts.face[~v]
         corners = self.mesh.faces[faces]  # (k, 3)
         corner_pos = self.mesh.vertices[corners]

@@ -1,0 +1,53 @@
+"""Shared benchmark helpers: locating the shared meshes, timing with medians, machine info."""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+SHARED = Path(os.environ.get("GEODESIA_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+MESHES = SHARED / "meshes"
+
+
+def timed(fn: Callable[[], object], repeat: int = 7) -> tuple[float, float, object]:
+    """(median, min) seconds over ``repeat`` runs, and the last result."""
+    times, result = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), min(times), result
+
+
+def timed_pair(ours: Callable[[], object], theirs: Callable[[], object], repeat: int = 7):
+    """Median seconds of two functions run alternately (so drifting load hits both alike)."""
+    a, b, ra, rb = [], [], None, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ra = ours()
+        a.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        rb = theirs()
+        b.append(time.perf_counter() - t0)
+    return statistics.median(a), statistics.median(b), ra, rb
+
+
+def machine() -> str:
+    import numpy
+    import scipy
+
+    import geodesia
+
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, "
+            f"geodesia {geodesia.__version__}, numpy {numpy.__version__}, scipy {scipy.__version__}")
+
+
+def mesh_paths(names: list[str] | None) -> list[Path]:
+    if names:
+        return [Path(n) if Path(n).exists() else MESHES / n for n in names]
+    return sorted(p for p in MESHES.glob("*") if p.suffix in (".obj", ".off", ".ply"))
