@@ -12,6 +12,7 @@ endif()
 add_library(geodesia_core STATIC
   src/cpp/core/mesh_connectivity.cpp
   src/cpp/core/graph_distance.cpp
+  src/cpp/core/intrinsic_triangulation.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -30,6 +31,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/module.cpp
   src/cpp/bindings/bind_mesh.cpp
   src/cpp/bindings/bind_graph.cpp
+  src/cpp/bindings/bind_intrinsic.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

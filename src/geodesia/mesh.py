@@ -477,6 +477,28 @@ class TriangleMesh:
         norm = np.linalg.norm(out, axis=1, keepdims=True)
         return _readonly(np.divide(out, norm, out=np.zeros_like(out), where=norm > 0))
 
+    # ------------------------------------------------------------------ refinement
+    def subdivided(self, levels: int = 1) -> "TriangleMesh":
+        """Split every face into 4 at its edge midpoints, ``levels`` times (the surface is unchanged).
+
+        Vertex ``v`` keeps index ``v``; the midpoint of edge ``e`` of this mesh gets index
+        ``n_vertices + e``. Works on any mesh (non-manifold edges get one midpoint).
+        """
+        if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 0:
+            raise MeshError(f"subdivided: levels must be an integer >= 0; got {levels!r}")
+        mesh = self
+        for _ in range(int(levels)):
+            n, e = mesh.n_vertices, np.asarray(mesh.edges)
+            vertices = np.vstack([mesh.vertices, 0.5 * (mesh.vertices[e[:, 0]] + mesh.vertices[e[:, 1]])])
+            f, m = mesh.faces, n + np.asarray(mesh.face_edges, dtype=np.int64)  # m[:, i]: midpoint of side i
+            faces = np.concatenate([
+                np.stack([f[:, 0], m[:, 0], m[:, 2]], 1), np.stack([f[:, 1], m[:, 1], m[:, 0]], 1),
+                np.stack([f[:, 2], m[:, 2], m[:, 1]], 1), np.stack([m[:, 0], m[:, 1], m[:, 2]], 1)])
+            with warnings.catch_warnings():  # degenerate faces were already reported for this mesh
+                warnings.simplefilter("ignore", GeodesiaWarning)
+                mesh = TriangleMesh(vertices, faces, degenerate_tolerance=self._degenerate_tolerance)
+        return mesh
+
     # ------------------------------------------------------------------ requirements of methods
     def require_manifold(self, where: str) -> None:
         """Raise `MeshError` naming the first non-manifold edge or vertex."""

@@ -8,12 +8,15 @@ import numpy as np
 
 from ..errors import InputError
 from ..mesh import TriangleMesh
-from .graph import GraphSolver
+import inspect
 
-__all__ = ["distance", "GraphSolver", "SOLVERS"]
+from .graph import GraphSolver
+from .heat import HeatSolver
+
+__all__ = ["distance", "GraphSolver", "HeatSolver", "SOLVERS"]
 
 # method name -> solver class; each later method family registers itself here.
-SOLVERS: dict[str, type] = {"graph": GraphSolver}
+SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver}
 
 
 def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:
@@ -36,7 +39,13 @@ def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options:
     """
     if method not in SOLVERS:
         raise InputError(f"distance: unknown method {method!r}; available: {', '.join(sorted(SOLVERS))}")
-    query_keys = {"max_distance", "targets"}
+    solver_class = SOLVERS[method]
+    query_keys = set(inspect.signature(solver_class.distance).parameters) - {"self", "sources"}
+    ctor_keys = set(inspect.signature(solver_class.__init__).parameters) - {"self", "mesh"}
+    unknown = set(options) - query_keys - ctor_keys
+    if unknown:
+        raise InputError(f"distance: method {method!r} takes no option {', '.join(sorted(unknown))}; "
+                         f"options: {', '.join(sorted(query_keys | ctor_keys)) or 'none'}")
     query = {k: v for k, v in options.items() if k in query_keys}
-    ctor = {k: v for k, v in options.items() if k not in query_keys}
-    return SOLVERS[method](mesh, **ctor).distance(sources, **query)
+    ctor = {k: v for k, v in options.items() if k in ctor_keys}
+    return solver_class(mesh, **ctor).distance(sources, **query)

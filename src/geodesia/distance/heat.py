@@ -1,0 +1,286 @@
+"""The heat method for geodesic distance (Crane, Weischedel & Wardetzky 2013).
+
+1. integrate heat for a short time t: (M + tL) u = u₀;
+2. normalise the negated gradient: X = −∇u / |∇u| per face;
+3. solve the Poisson equation L φ = ∇·X and shift φ so the sources are at 0.
+
+Both matrices are factorised once in the constructor, so every further query costs a few
+back-substitutions; `distance_batch` solves many queries with multi-column right-hand sides.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from .. import operators
+from ..errors import GeodesiaWarning, InputError
+from ..linalg import factorize
+from ..mesh import TriangleMesh
+from ..points import PointSet, as_points
+from ..results import Path
+
+__all__ = ["HeatSolver"]
+
+_BOUNDARY = ("neumann", "dirichlet", "average")
+_LAPLACIANS = ("intrinsic_delaunay", "cotan")
+
+
+class HeatSolver:
+    """Heat-method distances, prefactored for many queries.
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        Any mesh: non-manifold meshes use the tufted cover's intrinsic Delaunay Laplacian, zero-area
+        faces are mollified, unreferenced vertices and components without a source get ``inf``.
+    t : float, optional
+        Diffusion time; default ``t_coef * h**2`` with h the mean edge length (Crane et al. §3.2.4).
+    t_coef : float
+        Multiplier of the default time (larger: smoother, less accurate).
+    boundary : {"average", "neumann", "dirichlet"}
+        Boundary condition of the heat step; "average" (default) is the mean of the two, which
+        Crane et al. recommend on meshes with boundary. Closed meshes need neither.
+    laplacian : {"intrinsic_delaunay", "cotan"}
+        "intrinsic_delaunay" (default): operators on the intrinsic Delaunay triangulation (edge
+        flips in C++, mollified, non-negative weights; accurate on slivers). "cotan": the mesh's own
+        triangles (faster set-up, inaccurate on badly shaped meshes).
+    backend : str
+        Sparse factorisation backend (see `geodesia.linalg`); ``solver.backend`` says which ran.
+    refine : int
+        Solve on the mesh subdivided ``refine`` times (1-to-4 midpoint splits, same surface) and
+        report the values at the original vertices. The heat method is exact only in the limit;
+        on coarse meshes (a single right triangle gives √2/2 instead of 1 at refine=0) each level
+        roughly halves the error at 4× the cost.
+
+    Notes
+    -----
+    Cost: two (three with "average" on a mesh with boundary) sparse Cholesky factorisations in the
+    constructor, then per query two back-substitutions and O(m) vector work. First-order accurate
+    in h for t ∝ h². On vertices whose heat underflows to exactly 0 (very far from the source on
+    huge meshes, in units of h) the direction is unknown: a `GeodesiaWarning` says so; raise
+    ``t_coef`` there.
+
+    Examples
+    --------
+    >>> import geodesia as gd
+    >>> mesh = gd.examples.icosphere(4)
+    >>> solver = gd.HeatSolver(mesh)
+    >>> d = solver.distance(0)
+    >>> bool(abs(d.max() - 3.14159) < 0.05)
+    True
+    """
+
+    def __init__(self, mesh: TriangleMesh, *, t: float | None = None, t_coef: float = 1.0,
+                 boundary: str = "average", laplacian: str = "intrinsic_delaunay", backend: str = "auto",
+                 refine: int = 0):
+        where = "HeatSolver"
+        if not isinstance(mesh, TriangleMesh):
+            raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        if isinstance(refine, bool) or not isinstance(refine, (int, np.integer)) or not 0 <= refine <= 6:
+            raise InputError(f"{where}: refine must be an integer in [0, 6]; got {refine!r}")
+        self.input_mesh = mesh
+        self.refine = int(refine)
+        mesh = mesh.subdivided(refine) if refine else mesh
+        if boundary not in _BOUNDARY:
+            raise InputError(f"{where}: boundary must be one of {', '.join(_BOUNDARY)}; got {boundary!r}")
+        if laplacian not in _LAPLACIANS:
+            raise InputError(f"{where}: laplacian must be one of {', '.join(_LAPLACIANS)}; got {laplacian!r}")
+        if laplacian == "cotan":  # zero-area faces make the plain cotan matrices singular
+            mesh.require_nondegenerate("HeatSolver(laplacian='cotan')")
+        h = mesh.mean_edge_length  # of the solved (possibly refined) mesh
+        if t is None:
+            if not (np.isfinite(t_coef) and t_coef > 0):
+                raise InputError(f"{where}: t_coef must be > 0; got {t_coef!r}")
+            t = float(t_coef) * h * h
+        elif not (np.isfinite(t) and t > 0):
+            raise InputError(f"{where}: t must be > 0; got {t!r}")
+        self.mesh = mesh
+        self.t = float(t)
+        self.laplacian = laplacian
+        self.triangulation = operators._triangulation(mesh, laplacian)
+        tri = self.triangulation
+
+        # Work on referenced vertices only: unreferenced ones would make the matrices singular.
+        self._active = np.flatnonzero(np.asarray(mesh.vertex_components) >= 0)
+        index = np.full(mesh.n_vertices, -1, dtype=np.int64)
+        index[self._active] = np.arange(len(self._active))
+        self._index = index
+        faces = index[tri.faces]
+        n = len(self._active)
+        L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
+        M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
+        self._gradient = operators.gradient(faces, tri.lengths, n)
+        self._divergence = operators.divergence(faces, tri.lengths, n, tri.weight)
+        heat = (M + self.t * L).tocsc()
+        self._heat_neumann = factorize(heat, backend)
+        self.backend = self._heat_neumann.backend
+
+        on_boundary = np.asarray(mesh.is_boundary_vertex)[self._active]
+        self.boundary = boundary if on_boundary.any() else "neumann"
+        self._interior = np.flatnonzero(~on_boundary)
+        if self.boundary != "neumann":
+            if len(self._interior) == 0:
+                if boundary == "dirichlet":
+                    raise InputError(f"{where}: boundary='dirichlet' needs interior vertices; every vertex is on the boundary")
+                self.boundary = "neumann"
+            else:
+                self._heat_dirichlet = factorize(heat[self._interior][:, self._interior], backend)
+        # The Neumann Poisson problem fixes φ up to a constant per component: a tiny mass shift
+        # makes it definite without moving the solution measurably (the constant is removed later).
+        scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
+        self._poisson = factorize((L + 1e-10 * scale * M).tocsc(), backend)
+        self._components = np.asarray(mesh.vertex_components)[self._active]
+        self._n_components = mesh.n_components
+
+    # ------------------------------------------------------------------ queries
+    def distance(self, sources: Any) -> np.ndarray:
+        """(n_vertices,) distance to the nearest source; inf on components without a source.
+
+        ``sources``: vertices, `SurfacePoint`/`SurfacePoints` (heat is put on the face's corners by
+        barycentric weight), a mixture of these, or a `Path` on the surface (distance to the curve).
+        """
+        return self.distance_batch([sources])[0]
+
+    def distance_batch(self, list_of_sources: Sequence[Any]) -> np.ndarray:
+        """(k, n_vertices) distances for k independent queries, solved together (multi-RHS)."""
+        where = "HeatSolver.distance_batch"
+        if isinstance(list_of_sources, (str, bytes)) or not hasattr(list_of_sources, "__len__"):
+            raise InputError(f"{where}: give a list of sources; got {list_of_sources!r}")
+        if len(list_of_sources) == 0:
+            raise InputError(f"{where}: the list of sources is empty")
+        queries = [self._query(s, where) for s in list_of_sources]
+        u0 = np.stack([q[0] for q in queries], axis=1)  # (n_active, k)
+        u, u_neumann = self._integrate_heat(u0)
+        self._warn_on_underflow(u_neumann, [q[1] for q in queries])
+        x = self._normalised_gradient(u)
+        phi = self._poisson.solve(np.ascontiguousarray(self._divergence @ x))
+        out = np.full((len(queries), self.mesh.n_vertices), np.inf)
+        for k, (_, picks, lonely) in enumerate(queries):
+            out[k, self._active] = self._shift(phi[:, k], picks)
+            out[k, lonely] = 0.0
+        return out[:, : self.input_mesh.n_vertices] if self.refine else out
+
+    # ------------------------------------------------------------------ steps
+    def _query(self, sources: Any, where: str):
+        """Initial heat u₀, per source point (active vertex indices, weights) to read φ there, and
+        the unreferenced vertices among the sources (at distance 0 from themselves only)."""
+        n = len(self._active)
+        u0 = np.zeros(n)
+        if isinstance(sources, Path):
+            pts = self._on_solved_mesh(as_points(self.input_mesh, sources.surface_points, where))
+            weights = _curve_weights(sources)
+        else:
+            pts = self._on_solved_mesh(as_points(self.input_mesh, sources, where))
+            weights = np.ones(len(pts))
+        picks, lonely = [], []
+        positions = pts.positions(self.mesh)
+        for v, f, b, w, x in zip(pts.vertex, pts.face, pts.bary, weights, positions):
+            if v >= 0:
+                idx, bw, offset = np.array([self._index[v]]), np.ones(1), np.zeros(1)
+            else:
+                corners = self.mesh.faces[f]
+                idx, bw = self._index[corners], b
+                offset = np.linalg.norm(self.mesh.vertices[corners] - x, axis=1)  # exact within the face
+            if idx[0] < 0:
+                lonely.append(int(v))
+                continue
+            np.add.at(u0, idx, w * bw)
+            picks.append((idx, bw, offset))
+        return u0, picks, lonely
+
+    def _on_solved_mesh(self, pts: PointSet) -> PointSet:
+        """Points of the input mesh as points of the refined mesh (vertices keep their index)."""
+        if not self.refine or pts.is_vertex.all():
+            return pts
+        # A face point becomes a point of the refined face that contains it, located by
+        # repeatedly choosing among the four children of each split.
+        vertex, face, bary = pts.vertex.copy(), pts.face.copy(), pts.bary.copy()
+        mesh = self.input_mesh
+        for _ in range(self.refine):
+            m = len(mesh.faces)
+            for i in np.flatnonzero(face >= 0):
+                face[i], bary[i] = _child(face[i], bary[i], m)
+            mesh = mesh.subdivided(1)
+        return PointSet(vertex, face, bary)
+
+    def _integrate_heat(self, u0: np.ndarray) -> np.ndarray:
+        """(heat with the chosen boundary condition, Neumann heat)."""
+        u = self._heat_neumann.solve(u0)
+        if self.boundary == "neumann":
+            return u, u
+        ud = np.zeros_like(u0)
+        ud[self._interior] = self._heat_dirichlet.solve(u0[self._interior])
+        return (ud if self.boundary == "dirichlet" else 0.5 * (u + ud)), u
+
+    def _warn_on_underflow(self, u_neumann: np.ndarray, picks_per_query) -> None:
+        """Neumann heat is positive on every vertex of a source's component unless it underflowed."""
+        lost = 0
+        for k, picks in enumerate(picks_per_query):
+            lit = np.zeros(self._n_components, dtype=bool)
+            lit[[self._components[idx[0]] for idx, _, _ in picks]] = True
+            lost += int(np.sum((u_neumann[:, k] <= 0) & lit[self._components]))
+        if lost:
+            warnings.warn(
+                f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
+                f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=4)
+
+    def _normalised_gradient(self, u: np.ndarray) -> np.ndarray:
+        k = u.shape[1]
+        g = (self._gradient @ u).reshape(-1, 2, k)
+        norm = np.sqrt(g[:, 0] ** 2 + g[:, 1] ** 2)  # (F, k)
+        ok = norm > 0
+        x = np.where(ok[:, None, :], -g / np.where(ok, norm, 1.0)[:, None, :], 0.0)
+        return x.reshape(-1, k)
+
+    def _shift(self, phi: np.ndarray, picks) -> np.ndarray:
+        """Per component: subtract the smallest value at a source; inf where no source is.
+
+        At a face point the value is read off its corners minus their exact in-face distances to
+        it, since φ is a cone there, not a linear function.
+        """
+        out = np.full(len(phi), np.inf)
+        lowest = np.full(self._n_components, np.inf)
+        for idx, w, offset in picks:
+            c = self._components[idx[0]]
+            lowest[c] = min(lowest[c], float(w @ (phi[idx] - offset)))
+        has_source = np.isfinite(lowest)
+        mask = has_source[self._components]
+        out[mask] = np.maximum(phi[mask] - lowest[self._components[mask]], 0.0)
+        # Vertex sources are exactly at 0.
+        for idx, _, _ in picks:
+            if len(idx) == 1:
+                out[idx[0]] = 0.0
+        return out
+
+
+def _child(face: int, b: np.ndarray, n_faces: int) -> tuple[int, np.ndarray]:
+    """The child of ``face`` (in `TriangleMesh.subdivided` order) holding barycentric ``b``, and the
+    point's barycentric coordinates there."""
+    b0, b1, b2 = b
+    if b0 >= 0.5:  # corner child 0: (v0, m0, m2)
+        return face, np.array([2 * b0 - 1, 2 * b1, 2 * b2])
+    if b1 >= 0.5:  # corner child 1: (v1, m1, m0)
+        return n_faces + face, np.array([2 * b1 - 1, 2 * b2, 2 * b0])
+    if b2 >= 0.5:  # corner child 2: (v2, m2, m1)
+        return 2 * n_faces + face, np.array([2 * b2 - 1, 2 * b0, 2 * b1])
+    # centre child (m0, m1, m2): m0 = (v0+v1)/2, m1 = (v1+v2)/2, m2 = (v2+v0)/2
+    return 3 * n_faces + face, np.array([1 - 2 * b2, 1 - 2 * b0, 1 - 2 * b1])
+
+
+def _curve_weights(path: Path) -> np.ndarray:
+    """Trapezoid-rule weights of the points of a polyline (its length measure at each point)."""
+    seg = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
+    w = np.zeros(len(path.points))
+    w[:-1] += seg / 2
+    w[1:] += seg / 2
+    if path.closed and len(seg):
+        closing = float(np.linalg.norm(path.points[0] - path.points[-1]))
+        w[0] += closing / 2
+        w[-1] += closing / 2
+    if not w.any():
+        w[:] = 1.0
+    return w

@@ -1,0 +1,99 @@
+"""Pluggable sparse factorisation of symmetric positive-definite matrices.
+
+Backends, fastest first where installed: ``cholmod`` (scikit-sparse), ``cholespy``
+(``pip install geodesia[fast]``), ``pardiso`` (pypardiso, MKL) and ``superlu`` (scipy, always there; COLAMD
+ordering, which is far faster than MMD_AT_PLUS_A on mesh matrices). ``backend="auto"`` takes the
+first available; every `Factor` reports the backend it used.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import InputError, SolverError
+
+__all__ = ["Factor", "factorize", "available_backends", "BACKENDS"]
+
+BACKENDS = ("cholmod", "cholespy", "pardiso", "superlu")
+_MODULES = {"pardiso": "pypardiso", "cholmod": "sksparse", "cholespy": "cholespy", "superlu": "scipy"}
+
+
+def available_backends() -> list[str]:
+    """The installed backends, in the order ``"auto"`` tries them."""
+    return [b for b in BACKENDS if importlib.util.find_spec(_MODULES[b]) is not None]
+
+
+class Factor:
+    """A factorised SPD matrix: ``solve(b)`` for b of shape (n,) or (n, k)."""
+
+    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray], np.ndarray]):
+        self.backend = backend
+        self.n = n
+        self._solve = solve
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        if b.shape[0] != self.n:
+            raise InputError(f"Factor.solve: right-hand side has {b.shape[0]} rows, the matrix {self.n}")
+        x = self._solve(b)
+        if not np.all(np.isfinite(x)):
+            raise SolverError(f"{self.backend} solve produced non-finite values (is the matrix positive definite?)")
+        return x
+
+
+def factorize(a: sp.spmatrix, backend: str = "auto") -> Factor:
+    """Factorise the SPD matrix ``a`` with ``backend`` (see module docs)."""
+    if backend == "auto":
+        backend = available_backends()[0]
+    if backend not in BACKENDS:
+        raise InputError(f"factorize: unknown backend {backend!r}; choose from {', '.join(BACKENDS)} or 'auto'")
+    if backend not in available_backends():
+        raise InputError(f"factorize: backend {backend!r} needs the package {_MODULES[backend]!r}")
+    n = a.shape[0]
+    try:
+        return _FACTORIZERS[backend](sp.csc_matrix(a, dtype=np.float64), n)
+    except (RuntimeError, ValueError, ArithmeticError) as exc:
+        raise SolverError(f"factorize: {backend} failed ({exc})") from None
+
+
+def _superlu(a: sp.csc_matrix, n: int) -> Factor:
+    from scipy.sparse.linalg import splu
+
+    lu = splu(a, permc_spec="COLAMD")
+    return Factor("superlu", n, lu.solve)
+
+
+def _cholespy(a: sp.csc_matrix, n: int) -> Factor:
+    from cholespy import CholeskySolverD, MatrixType
+
+    a.sort_indices()
+    chol = CholeskySolverD(n, a.indptr.astype(np.int32), a.indices.astype(np.int32), a.data, MatrixType.CSC)
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        x = np.empty_like(b)
+        chol.solve(b, x)
+        return x
+
+    return Factor("cholespy", n, solve)
+
+
+def _cholmod(a: sp.csc_matrix, n: int) -> Factor:
+    from sksparse.cholmod import cholesky
+
+    return Factor("cholmod", n, cholesky(a))
+
+
+def _pardiso(a: sp.csc_matrix, n: int) -> Factor:
+    import pypardiso
+
+    csr = a.tocsr()
+    solver = pypardiso.PyPardisoSolver()
+    solver.factorize(csr)
+    return Factor("pardiso", n, lambda b: solver.solve(csr, b))
+
+
+_FACTORIZERS = {"superlu": _superlu, "cholespy": _cholespy, "cholmod": _cholmod, "pardiso": _pardiso}

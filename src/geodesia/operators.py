@@ -1,0 +1,202 @@
+"""Discrete differential operators on triangle meshes, from edge lengths alone (scipy.sparse).
+
+Every function takes a face list ``faces`` (F, 3) and per-face side lengths ``lengths`` (F, 3),
+``lengths[f, i]`` being the side from corner i to corner i + 1, so the operators work unchanged on
+intrinsic triangulations. `intrinsic_triangulation(mesh)` gives those arrays for the intrinsic
+Delaunay triangulation of a mesh (or of its tufted cover); `mesh_arrays(mesh)` for the mesh itself.
+
+Conventions: ``L`` is the positive semi-definite cotan Laplacian (``L = Gᵀ A G``, ``xᵀLx`` is the
+Dirichlet energy of the piecewise-linear function x); ``G`` maps vertex values to per-face
+gradients in each face's own 2D frame (corner 0 at the origin, corner 1 on +x, corner 2 above);
+``divergence = Gᵀ A`` is the integrated divergence, so that ``L = divergence @ G``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import _core
+from .errors import InputError
+from .mesh import TriangleMesh
+
+__all__ = [
+    "Triangulation", "mesh_arrays", "intrinsic_triangulation", "face_areas", "cotangents",
+    "cotan_laplacian", "mass_matrix", "gradient", "divergence", "laplacian", "face_layout",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class Triangulation:
+    """Faces and side lengths of a (possibly intrinsic) triangulation of ``n_vertices`` vertices.
+
+    ``weight`` scales integrals: 1 for the mesh itself, ½ for a tufted cover (every face twice).
+    """
+
+    faces: np.ndarray  # (F, 3) int
+    lengths: np.ndarray  # (F, 3) float, lengths[f, i] = |corner i -> corner i+1|
+    n_vertices: int
+    weight: float = 1.0
+    flips: int = 0
+    mollification: float = 0.0
+
+
+def mesh_arrays(mesh: TriangleMesh) -> Triangulation:
+    """The mesh's own faces and side lengths."""
+    lengths = np.asarray(mesh.edge_lengths)[np.asarray(mesh.face_edges)]
+    return Triangulation(np.asarray(mesh.faces), lengths, mesh.n_vertices)
+
+
+def intrinsic_triangulation(mesh: TriangleMesh, *, tufted: bool | None = None, mollify: float = 1e-5,
+                            tolerance: float = 1e-6) -> Triangulation:
+    """The intrinsic Delaunay triangulation of ``mesh`` (edge flips in C++), after mollification.
+
+    Parameters
+    ----------
+    tufted : bool or None
+        Use the tufted cover (Sharp & Crane 2020). None: only when the mesh is not an edge-manifold,
+        consistently oriented mesh, where the cover is the only valid choice.
+    mollify : float
+        δ as a fraction of the mean edge length: every length grows by the smallest ε making
+        each triangle satisfy ℓ_i + ℓ_j ≥ ℓ_k + δ, so zero-area faces become usable.
+    tolerance : float
+        An edge is flipped when cot α + cot β < −tolerance.
+
+    Notes
+    -----
+    Bobenko & Springborn 2007; Fisher et al. 2007. The flips terminate; a few per edge in practice.
+    """
+    if tufted is None:
+        tufted = not (mesh.is_edge_manifold and mesh.is_consistently_oriented)
+    delta = float(mollify) * mesh.mean_edge_length
+    faces, lengths, _twin, flips, eps = _core.intrinsic_delaunay(
+        mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64), bool(tufted), delta,
+        float(tolerance), 2**62)
+    return Triangulation(faces, lengths, mesh.n_vertices, 0.5 if tufted else 1.0, int(flips), float(eps))
+
+
+def _check(faces: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    faces = np.asarray(faces)
+    lengths = np.asarray(lengths, dtype=np.float64)
+    if faces.ndim != 2 or faces.shape[1] != 3 or lengths.shape != faces.shape:
+        raise InputError(f"operators: faces and lengths must both have shape (F, 3); got {faces.shape} and {lengths.shape}")
+    return faces, lengths
+
+
+def face_areas(lengths: np.ndarray) -> np.ndarray:
+    """(F,) areas by Kahan's numerically stable Heron formula (0 for violated triangle inequality)."""
+    s = np.sort(np.asarray(lengths, dtype=np.float64), axis=1)
+    c, b, a = s[:, 0], s[:, 1], s[:, 2]  # a ≥ b ≥ c
+    prod = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c))
+    return 0.25 * np.sqrt(np.maximum(prod, 0.0))
+
+
+def cotangents(lengths: np.ndarray) -> np.ndarray:
+    """(F, 3) cotangent of the angle at each corner (0 on zero-area faces)."""
+    lengths = np.asarray(lengths, dtype=np.float64)
+    area = face_areas(lengths)
+    l2 = lengths**2
+    out = np.zeros_like(lengths)
+    ok = area > 0
+    for i in range(3):
+        # corner i sits between sides i (to i+1) and i-1 (from i-1); it faces side i+1.
+        adjacent = l2[:, i] + l2[:, (i + 2) % 3] - l2[:, (i + 1) % 3]
+        out[ok, i] = adjacent[ok] / (4 * area[ok])
+    return out
+
+
+def cotan_laplacian(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, weight: float = 1.0) -> sp.csr_matrix:
+    """(n, n) PSD cotan Laplacian: L_ij = −½(cot α_ij + cot β_ij), rows summing to 0."""
+    faces, lengths = _check(faces, lengths)
+    cot = cotangents(lengths)
+    rows, cols, vals = [], [], []
+    for i in range(3):
+        # side (i, i+1) faces corner i+2
+        a, b = faces[:, i], faces[:, (i + 1) % 3]
+        w = 0.5 * weight * cot[:, (i + 2) % 3]
+        rows += [a, b, a, b]
+        cols += [b, a, a, b]
+        vals += [-w, -w, w, w]
+    n = int(n_vertices)
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
+
+def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: str = "lumped",
+                weight: float = 1.0) -> sp.csr_matrix:
+    """(n, n) mass matrix: ``"lumped"`` (diagonal, a third of each incident area) or ``"consistent"``
+    (the exact Gram matrix of the hat functions: A/6 on the diagonal, A/12 off it, per face)."""
+    faces, lengths = _check(faces, lengths)
+    area = weight * face_areas(lengths)
+    n = int(n_vertices)
+    if kind == "lumped":
+        diag = np.bincount(faces.ravel(), weights=np.repeat(area / 3, 3), minlength=n)
+        return sp.diags(diag).tocsr()
+    if kind == "consistent":
+        rows = np.repeat(faces, 3, axis=1).ravel()
+        cols = np.tile(faces, (1, 3)).ravel()
+        vals = np.where(rows == cols, 1 / 6, 1 / 12) * np.repeat(area, 9)
+        return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+    raise InputError(f"mass_matrix: kind must be 'lumped' or 'consistent'; got {kind!r}")
+
+
+def face_layout(lengths: np.ndarray) -> np.ndarray:
+    """(F, 3, 2) corner positions of each face in its own frame: corner 0 at 0, corner 1 on +x."""
+    lengths = np.asarray(lengths, dtype=np.float64)
+    l0, l1, l2 = lengths[:, 0], lengths[:, 1], lengths[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(l0 > 0, (l0**2 + l2**2 - l1**2) / (2 * l0), 0.0)
+    y = np.sqrt(np.maximum(l2**2 - x**2, 0.0))
+    out = np.zeros((len(lengths), 3, 2))
+    out[:, 1, 0] = l0
+    out[:, 2, 0] = x
+    out[:, 2, 1] = y
+    return out
+
+
+def gradient(faces: np.ndarray, lengths: np.ndarray, n_vertices: int) -> sp.csr_matrix:
+    """(2F, n) gradient of piecewise-linear functions, per face in its 2D frame (rows 2f, 2f+1).
+
+    ∇φ_i = J(p_{i+2} − p_{i+1}) / 2A with J the quarter turn; zero rows on zero-area faces.
+    """
+    faces, lengths = _check(faces, lengths)
+    p = face_layout(lengths)
+    area = face_areas(lengths)
+    inv = np.divide(1.0, 2 * area, out=np.zeros_like(area), where=area > 0)
+    f_idx = np.arange(len(faces))
+    rows, cols, vals = [], [], []
+    for i in range(3):
+        e = p[:, (i + 2) % 3] - p[:, (i + 1) % 3]
+        gx, gy = -e[:, 1] * inv, e[:, 0] * inv
+        rows += [2 * f_idx, 2 * f_idx + 1]
+        cols += [faces[:, i], faces[:, i]]
+        vals += [gx, gy]
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(2 * len(faces), int(n_vertices)))
+
+
+def divergence(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, weight: float = 1.0) -> sp.csr_matrix:
+    """(n, 2F) integrated divergence ``Gᵀ A`` of per-face vectors (same frames as `gradient`)."""
+    g = gradient(faces, lengths, n_vertices)
+    area = weight * np.repeat(face_areas(np.asarray(lengths, dtype=np.float64)), 2)
+    return (g.T @ sp.diags(area)).tocsr()
+
+
+def laplacian(mesh: TriangleMesh, kind: str = "intrinsic_delaunay") -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """``(L, M)``: cotan Laplacian and lumped mass of ``mesh``.
+
+    ``kind="cotan"`` uses the mesh's own triangles; ``"intrinsic_delaunay"`` (default) its intrinsic
+    Delaunay triangulation (non-negative weights, tufted cover on non-manifold meshes).
+    """
+    tri = _triangulation(mesh, kind)
+    return (cotan_laplacian(tri.faces, tri.lengths, tri.n_vertices, tri.weight),
+            mass_matrix(tri.faces, tri.lengths, tri.n_vertices, weight=tri.weight))
+
+
+def _triangulation(mesh: TriangleMesh, kind: str) -> Triangulation:
+    if kind == "cotan":
+        return mesh_arrays(mesh)
+    if kind == "intrinsic_delaunay":
+        return intrinsic_triangulation(mesh)
+    raise InputError(f"laplacian: kind must be 'intrinsic_delaunay' or 'cotan'; got {kind!r}")
