@@ -13,6 +13,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/mesh_connectivity.cpp
   src/cpp/core/graph_distance.cpp
   src/cpp/core/intrinsic_triangulation.cpp
+  src/cpp/core/heat_method.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -32,6 +33,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_mesh.cpp
   src/cpp/bindings/bind_graph.cpp
   src/cpp/bindings/bind_intrinsic.cpp
+  src/cpp/bindings/bind_heat.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

@@ -177,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="run on a built-in example mesh and write a field and pictures")
     p.add_argument("--mesh", default="icosphere", choices=sorted(_DEMO_MESHES))
-    p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
+    p.add_argument("--method", "-m", default="heat", choices=sorted(SOLVERS))
     p.add_argument("--out-dir", default="geodesia-demo")
     p.set_defaults(run=_cmd_demo)
     return parser

@@ -24,7 +24,7 @@ from .mesh import TriangleMesh
 
 __all__ = [
     "Triangulation", "mesh_arrays", "intrinsic_triangulation", "face_areas", "cotangents",
-    "cotan_laplacian", "mass_matrix", "gradient", "divergence", "laplacian", "face_layout",
+    "cotan_laplacian", "mass_matrix", "hat_gradients", "gradient", "divergence", "laplacian", "face_layout",
 ]
 
 
@@ -155,25 +155,31 @@ def face_layout(lengths: np.ndarray) -> np.ndarray:
     return out
 
 
-def gradient(faces: np.ndarray, lengths: np.ndarray, n_vertices: int) -> sp.csr_matrix:
-    """(2F, n) gradient of piecewise-linear functions, per face in its 2D frame (rows 2f, 2f+1).
+def hat_gradients(lengths: np.ndarray) -> np.ndarray:
+    """(F, 3, 2) gradient of each corner's hat function in its face's 2D frame.
 
-    ∇φ_i = J(p_{i+2} − p_{i+1}) / 2A with J the quarter turn; zero rows on zero-area faces.
+    ∇φ_i = J(p_{i+2} − p_{i+1}) / 2A with J the quarter turn; zero on zero-area faces.
     """
-    faces, lengths = _check(faces, lengths)
+    lengths = np.asarray(lengths, dtype=np.float64)
     p = face_layout(lengths)
     area = face_areas(lengths)
     inv = np.divide(1.0, 2 * area, out=np.zeros_like(area), where=area > 0)
-    f_idx = np.arange(len(faces))
-    rows, cols, vals = [], [], []
+    out = np.empty((len(lengths), 3, 2))
     for i in range(3):
         e = p[:, (i + 2) % 3] - p[:, (i + 1) % 3]
-        gx, gy = -e[:, 1] * inv, e[:, 0] * inv
-        rows += [2 * f_idx, 2 * f_idx + 1]
-        cols += [faces[:, i], faces[:, i]]
-        vals += [gx, gy]
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(2 * len(faces), int(n_vertices)))
+        out[:, i, 0] = -e[:, 1] * inv
+        out[:, i, 1] = e[:, 0] * inv
+    return out
+
+
+def gradient(faces: np.ndarray, lengths: np.ndarray, n_vertices: int) -> sp.csr_matrix:
+    """(2F, n) gradient of piecewise-linear functions, per face in its 2D frame (rows 2f, 2f+1)."""
+    faces, lengths = _check(faces, lengths)
+    g = hat_gradients(lengths)  # (F, 3, 2)
+    rows = np.stack([2 * np.arange(len(faces)), 2 * np.arange(len(faces)) + 1], 1)  # (F, 2)
+    rows = np.broadcast_to(rows[:, None, :], g.shape)
+    cols = np.broadcast_to(faces[:, :, None], g.shape)
+    return sp.csr_matrix((g.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * len(faces), int(n_vertices)))
 
 
 def divergence(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, weight: float = 1.0) -> sp.csr_matrix:

@@ -6,10 +6,12 @@ namespace nb = nanobind;
 void bind_mesh(nb::module_& m);
 void bind_graph(nb::module_& m);
 void bind_intrinsic(nb::module_& m);
+void bind_heat(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
   bind_mesh(m);
   bind_graph(m);
   bind_intrinsic(m);
+  bind_heat(m);
 }

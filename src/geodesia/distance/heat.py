@@ -1,7 +1,7 @@
 """The heat method for geodesic distance (Crane, Weischedel & Wardetzky 2013).
 
 1. integrate heat for a short time t: (M + tL) u = u₀;
-2. normalise the negated gradient: X = −∇u / |∇u| per face;
+2. normalise the negated gradient: X = −∇u / |∇u| per face (fused with step 3's divergence in C++);
 3. solve the Poisson equation L φ = ∇·X and shift φ so the sources are at 0.
 
 Both matrices are factorised once in the constructor, so every further query costs a few
@@ -11,12 +11,13 @@ back-substitutions; `distance_batch` solves many queries with multi-column right
 from __future__ import annotations
 
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Sequence
 
 import numpy as np
 import scipy.sparse as sp
 
-from .. import operators
+from .. import _core, operators
 from ..errors import GeodesiaWarning, InputError
 from ..linalg import factorize
 from ..mesh import TriangleMesh
@@ -113,26 +114,30 @@ class HeatSolver:
         n = len(self._active)
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
         M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
-        self._gradient = operators.gradient(faces, tri.lengths, n)
-        self._divergence = operators.divergence(faces, tri.lengths, n, tri.weight)
+        # The normalise-and-divergence step runs fused in C++ on these per-face arrays.
+        self._faces = np.ascontiguousarray(faces, dtype=np.int64)
+        self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
+        self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
         heat = (M + self.t * L).tocsc()
-        self._heat_neumann = factorize(heat, backend)
-        self.backend = self._heat_neumann.backend
-
         on_boundary = np.asarray(mesh.is_boundary_vertex)[self._active]
         self.boundary = boundary if on_boundary.any() else "neumann"
         self._interior = np.flatnonzero(~on_boundary)
-        if self.boundary != "neumann":
-            if len(self._interior) == 0:
-                if boundary == "dirichlet":
-                    raise InputError(f"{where}: boundary='dirichlet' needs interior vertices; every vertex is on the boundary")
-                self.boundary = "neumann"
-            else:
-                self._heat_dirichlet = factorize(heat[self._interior][:, self._interior], backend)
+        if self.boundary != "neumann" and len(self._interior) == 0:
+            if boundary == "dirichlet":
+                raise InputError(f"{where}: boundary='dirichlet' needs interior vertices; every vertex is on the boundary")
+            self.boundary = "neumann"
         # The Neumann Poisson problem fixes φ up to a constant per component: a tiny mass shift
         # makes it definite without moving the solution measurably (the constant is removed later).
         scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
-        self._poisson = factorize((L + 1e-10 * scale * M).tocsc(), backend)
+        matrices = {"heat": heat, "poisson": (L + 1e-10 * scale * M).tocsc()}
+        if self.boundary != "neumann":
+            matrices["dirichlet"] = heat[self._interior][:, self._interior]
+        # Backends that release the GIL (SuperLU, CHOLMOD, PARDISO) factorise concurrently.
+        with ThreadPoolExecutor(max_workers=len(matrices)) as pool:
+            factors = dict(zip(matrices, pool.map(lambda a: factorize(a, backend), matrices.values())))
+        self._heat_neumann, self._poisson = factors["heat"], factors["poisson"]
+        self._heat_dirichlet = factors.get("dirichlet")
+        self.backend = self._heat_neumann.backend
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._n_components = mesh.n_components
 
@@ -156,13 +161,16 @@ class HeatSolver:
         u0 = np.stack([q[0] for q in queries], axis=1)  # (n_active, k)
         u, u_neumann = self._integrate_heat(u0)
         self._warn_on_underflow(u_neumann, [q[1] for q in queries])
-        x = self._normalised_gradient(u)
-        phi = self._poisson.solve(np.ascontiguousarray(self._divergence @ x))
-        out = np.full((len(queries), self.mesh.n_vertices), np.inf)
+        div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
+                                                   np.ascontiguousarray(u))
+        phi = self._poisson.solve(div)
+        n_out = self.input_mesh.n_vertices  # refined vertices beyond these are not reported
+        out = np.full((len(queries), n_out), np.inf)
+        keep = self._active < n_out
         for k, (_, picks, lonely) in enumerate(queries):
-            out[k, self._active] = self._shift(phi[:, k], picks)
+            out[k, self._active[keep]] = self._shift(phi[:, k], picks)[keep]
             out[k, lonely] = 0.0
-        return out[:, : self.input_mesh.n_vertices] if self.refine else out
+        return out
 
     # ------------------------------------------------------------------ steps
     def _query(self, sources: Any, where: str):
@@ -227,14 +235,6 @@ class HeatSolver:
             warnings.warn(
                 f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
                 f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=4)
-
-    def _normalised_gradient(self, u: np.ndarray) -> np.ndarray:
-        k = u.shape[1]
-        g = (self._gradient @ u).reshape(-1, 2, k)
-        norm = np.sqrt(g[:, 0] ** 2 + g[:, 1] ** 2)  # (F, k)
-        ok = norm > 0
-        x = np.where(ok[:, None, :], -g / np.where(ok, norm, 1.0)[:, None, :], 0.0)
-        return x.reshape(-1, k)
 
     def _shift(self, phi: np.ndarray, picks) -> np.ndarray:
         """Per component: subtract the smallest value at a source; inf where no source is.
