@@ -14,6 +14,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/graph_distance.cpp
   src/cpp/core/intrinsic_triangulation.cpp
   src/cpp/core/heat_method.cpp
+  src/cpp/core/fast_marching.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -34,6 +35,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_graph.cpp
   src/cpp/bindings/bind_intrinsic.cpp
   src/cpp/bindings/bind_heat.cpp
+  src/cpp/bindings/bind_fast_marching.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

@@ -3,7 +3,7 @@
 from importlib.metadata import PackageNotFoundError, version as _version
 
 from . import examples, linalg, operators
-from .distance import GraphSolver, HeatSolver, distance
+from .distance import FastMarchingSolver, GraphSolver, HeatSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
@@ -18,6 +18,6 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "GraphSolver", "HeatSolver", "operators", "linalg", "geodesic_path", "load", "save", "save_field", "examples",
+    "distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

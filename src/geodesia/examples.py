@@ -3,7 +3,8 @@
 Each function returns an `ExampleMesh` (a `TriangleMesh`) whose ``analytic_distance(source)`` gives
 the true geodesic distance from a vertex or `SurfacePoint` to every vertex:
 
-- `plane_grid` (optionally jittered): flat, exact distance = Euclidean.
+- `plane_grid` (optionally jittered) and `obtuse_plane` (long obtuse triangles): flat, exact
+  distance = Euclidean.
 - `cylinder` (an open prism) and `cone` (a pyramid, apex included): developable, exact distance =
   Euclidean after unrolling, taking the shorter way around.
 - `plane_with_hole`: a square with a square hole; exact distance = shortest path around the hole.
@@ -21,7 +22,7 @@ import numpy as np
 from .mesh import TriangleMesh
 from .points import as_points
 
-__all__ = ["ExampleMesh", "plane_grid", "plane_with_hole", "cylinder", "cone", "icosphere", "torus", "tetrahedron"]
+__all__ = ["ExampleMesh", "plane_grid", "obtuse_plane", "plane_with_hole", "cylinder", "cone", "icosphere", "torus", "tetrahedron"]
 
 # A distance oracle maps (mesh, source point as intrinsic data) to distances at all vertices.
 Oracle = Callable[["ExampleMesh", np.ndarray], np.ndarray]
@@ -107,6 +108,27 @@ def plane_grid(nx: int = 21, ny: int = 21, *, width: float = 1.0, height: float 
         xy[interior] += rng.uniform(-0.5, 0.5, (interior.sum(), 2)) * jitter * cell
     vertices = np.hstack([xy, np.zeros((len(xy), 1))])
     return ExampleMesh(vertices, _grid_faces(nx, ny), name="plane_grid", coords=xy, oracle=_euclidean_oracle)
+
+
+def obtuse_plane(nx: int = 41, ny: int = 60, *, dx: float = 1.0, dy: float = 0.1) -> ExampleMesh:
+    """A flat lattice of long obtuse triangles: rows ``dy`` apart, alternate rows shifted by dx/2.
+
+    With dy ≪ dx every triangle has one angle near 180° (about 162° at the default), the case
+    where a plain Fast Marching update degrades to Dijkstra. Exact geodesic distance: Euclidean.
+    """
+    nx, ny = _check_count(nx, 2, "nx"), _check_count(ny, 2, "ny")
+    j, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    xy = np.stack([(i * dx + (j % 2) * dx / 2).ravel(), (j * dy).ravel()], 1)
+    jj, ii = np.meshgrid(np.arange(ny - 1), np.arange(nx - 1), indexing="ij")
+    jj, ii = jj.ravel(), ii.ravel()
+    a, b = jj * nx + ii, jj * nx + ii + 1  # lower row
+    c, d = (jj + 1) * nx + ii, (jj + 1) * nx + ii + 1  # upper row
+    even = jj % 2 == 0
+    first = np.where(even[:, None], np.stack([a, b, c], 1), np.stack([a, d, c], 1))
+    second = np.where(even[:, None], np.stack([b, d, c], 1), np.stack([a, b, d], 1))
+    vertices = np.hstack([xy, np.zeros((len(xy), 1))])
+    return ExampleMesh(vertices, np.concatenate([first, second]), name="obtuse_plane", coords=xy,
+                       oracle=_euclidean_oracle)
 
 
 # ---------------------------------------------------------------------- plane with a hole

@@ -7,6 +7,7 @@ void bind_mesh(nb::module_& m);
 void bind_graph(nb::module_& m);
 void bind_intrinsic(nb::module_& m);
 void bind_heat(nb::module_& m);
+void bind_fast_marching(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -14,4 +15,5 @@ NB_MODULE(_core, m) {
   bind_graph(m);
   bind_intrinsic(m);
   bind_heat(m);
+  bind_fast_marching(m);
 }

@@ -10,13 +10,14 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 import inspect
 
+from .fast_marching import FastMarchingSolver
 from .graph import GraphSolver
 from .heat import HeatSolver
 
-__all__ = ["distance", "GraphSolver", "HeatSolver", "SOLVERS"]
+__all__ = ["distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "SOLVERS"]
 
 # method name -> solver class; each later method family registers itself here.
-SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver}
+SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver, "fast_marching": FastMarchingSolver}
 
 
 def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:

@@ -16,32 +16,9 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
+from ._front import as_target_vertices, check_max_distance, corner_seeds
 
 __all__ = ["GraphSolver"]
-
-_NO_TARGETS = np.zeros(0, dtype=np.int32)
-
-
-def _check_max_distance(max_distance: Any, where: str) -> float:
-    if max_distance is None:
-        return np.inf
-    try:
-        value = float(max_distance)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: max_distance must be a number or None; got {max_distance!r}") from None
-    if np.isnan(value) or value < 0:
-        raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
-    return value
-
-
-def _as_target_vertices(mesh: TriangleMesh, targets: Any, where: str) -> np.ndarray:
-    """Vertices whose settling ends the search (a face-point target needs its three corners)."""
-    if targets is None:
-        return _NO_TARGETS
-    pts = as_points(mesh, targets, where, name="targets")
-    corners = mesh.faces[pts.face[~pts.is_vertex]].ravel()
-    return np.unique(np.concatenate([pts.vertex[pts.is_vertex], corners])).astype(np.int32)
-
 
 class GraphSolver:
     """Dijkstra distances on the edge graph, weighted by edge lengths.
@@ -90,9 +67,9 @@ class GraphSolver:
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
         pts = as_points(self.mesh, sources, where)
-        limit = _check_max_distance(max_distance, where)
-        target_vertices = _as_target_vertices(self.mesh, targets, where)
-        return self._graph.dijkstra(*self._seeds(pts), limit, target_vertices)
+        limit = check_max_distance(max_distance, where)
+        target_vertices = as_target_vertices(self.mesh, targets, where)
+        return self._graph.dijkstra(*corner_seeds(self.mesh, pts), limit, target_vertices)
 
     def path(self, source: Any, target: Any) -> Path:
         """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""
@@ -105,23 +82,6 @@ class GraphSolver:
         return _backtrack(self.mesh, src, dst, result, where)
 
     # -------------------------------------------------------------- helpers
-    def _seeds(self, pts: PointSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vertex sources start at 0; a face point starts its corners at the in-face distance."""
-        v = pts.is_vertex
-        labels = np.arange(len(pts), dtype=np.int32)
-        if v.all():
-            return pts.vertex.astype(np.int32), np.zeros(len(pts)), labels
-        faces = pts.face[~v]
-        corners = self.mesh.faces[faces]  # (k, 3)
-        corner_pos = self.mesh.vertices[corners]
-        point_pos = np.einsum("kc,kcd->kd", pts.bary[~v], corner_pos)
-        corner_d = np.linalg.norm(corner_pos - point_pos[:, None, :], axis=2)
-        seed_v = np.concatenate([pts.vertex[v], corners.ravel()]).astype(np.int32)
-        seed_d = np.concatenate([np.zeros(int(v.sum())), corner_d.ravel()])
-        seed_l = np.concatenate([labels[v], np.repeat(labels[~v], 3)]).astype(np.int32)
-        return seed_v, seed_d, seed_l
-
-
 def _backtrack(mesh: TriangleMesh, src: PointSet, dst: PointSet, result: PropagationResult, where: str) -> Path:
     src_pos = src.positions(mesh)[0]
     dst_pos = dst.positions(mesh)[0]

@@ -1,0 +1,287 @@
+#include "fast_marching.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "indexed_heap.h"
+#include "require.h"
+
+namespace geodesia {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Vec2 {
+  double x, y;
+};
+inline Vec2 operator-(Vec2 p, Vec2 q) { return {p.x - q.x, p.y - q.y}; }
+inline double cross(Vec2 p, Vec2 q) { return p.x * q.y - p.y * q.x; }
+inline double norm(Vec2 p) { return std::hypot(p.x, p.y); }
+
+// Third corner of a triangle on the left of the directed segment p -> r, at distances
+// dp from p and dr from r (law of cosines in the frame of p -> r).
+Vec2 place_left(Vec2 p, Vec2 r, double dp, double dr) {
+  const Vec2 e = r - p;
+  const double l = norm(e);
+  const double x = (l * l + dp * dp - dr * dr) / (2 * l);
+  const double y = std::sqrt(std::max(dp * dp - x * x, 0.0));
+  const Vec2 u{e.x / l, e.y / l};
+  return {p.x + x * u.x - y * u.y, p.y + x * u.y + y * u.x};
+}
+
+inline double clamp_cos(double c) { return std::max(-1.0, std::min(1.0, c)); }
+
+}  // namespace
+
+double triangle_update(double da, double db, double a, double b, double cos_c) {
+  const double edge = std::min(da + b, db + a);
+  if (!(a > 0 && b > 0) || !std::isfinite(da) || !std::isfinite(db)) return edge;
+  cos_c = clamp_cos(cos_c);
+  const double sin2 = 1 - cos_c * cos_c;
+  if (!(sin2 > 1e-24)) return edge;  // degenerate corner
+  // Q = G⁻¹ for the Gram matrix G of x_A = A − C (length b) and x_B = B − C (length a).
+  const double g11 = b * b, g12 = a * b * cos_c, g22 = a * a;
+  const double det = g11 * g22 - g12 * g12;
+  const double q11 = g22 / det, q12 = -g12 / det, q22 = g11 / det;
+  const double q1 = q11 + q12, q2 = q12 + q22;  // Q·1
+  const double s11 = q1 + q2;                   // 1ᵀQ1
+  const double s1d = q1 * da + q2 * db;         // 1ᵀQd
+  const double sdd = da * (q11 * da + q12 * db) + db * (q12 * da + q22 * db);
+  const double disc = s1d * s1d - s11 * (sdd - 1.0);
+  if (disc < 0 || !(s11 > 0)) return edge;
+  const double t = (s1d + std::sqrt(disc)) / s11;
+  // Causality: t ≥ both supports, and ∇u = μ_A x_A + μ_B x_B with μ = Q(d − t·1) ≤ 0, i.e. the
+  // characteristic reaching C comes through the opposite side.
+  const double ra = da - t, rb = db - t;
+  const double mu_a = q11 * ra + q12 * rb, mu_b = q12 * ra + q22 * rb;
+  const double tol = 1e-12 * (std::abs(q11) + std::abs(q22)) * std::max(1.0, std::abs(t));
+  if (t >= std::max(da, db) && mu_a <= tol && mu_b <= tol) return std::min(t, edge);
+  return edge;
+}
+
+FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* edge_lengths,
+                                   std::int64_t n_lengths, bool unfold_obtuse, int max_unfold_steps)
+    : mesh_(mesh) {
+  GEODESIA_REQUIRE(n_lengths == mesh.n_edges(), "expected " << mesh.n_edges() << " edge lengths, got " << n_lengths);
+  for (std::int64_t e = 0; e < n_lengths; ++e)
+    GEODESIA_REQUIRE(std::isfinite(edge_lengths[e]) && edge_lengths[e] >= 0, "edge " << e << " has length " << edge_lengths[e]);
+  GEODESIA_REQUIRE(max_unfold_steps >= 0 && max_unfold_steps <= 1000, "max_unfold_steps must be in [0, 1000]");
+  const index_t m = mesh.n_faces;
+  faces.resize(static_cast<std::size_t>(m));
+  for (index_t f = 0; f < m; ++f) {
+    Face& face = faces[f];
+    for (int i = 0; i < 3; ++i) {
+      face.vertex[i] = mesh.faces[3 * f + i];
+      face.virtual_index[i] = -1;
+      face.side[i] = edge_lengths[mesh.face_edges[3 * f + i]];
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double b = face.side[i], a = face.side[(i + 2) % 3], o = face.side[(i + 1) % 3];
+      face.cos_angle[i] = (a > 0 && b > 0) ? clamp_cos((a * a + b * b - o * o) / (2 * a * b)) : 1.0;
+    }
+  }
+  if (unfold_obtuse)
+    for (index_t f = 0; f < m; ++f)
+      for (int i = 0; i < 3; ++i)
+        if (faces[f].cos_angle[i] < -1e-12) {
+          ++n_obtuse_;
+          find_virtual(f, i, max_unfold_steps);
+        }
+  fans.resize(mesh.vertex_faces.size());
+  for (index_t v = 0; v < mesh.n_vertices; ++v)
+    for (index_t k = mesh.vertex_face_offsets[v]; k < mesh.vertex_face_offsets[v + 1]; ++k) {
+      const Face& face = faces[mesh.vertex_faces[k]];
+      int i = 0;
+      while (face.vertex[i] != v) ++i;
+      const int j = (i + 1) % 3, l = (i + 2) % 3;  // p at corner j, q at corner l
+      auto virtual_of = [&](int corner) {
+        return face.virtual_index[corner] >= 0 ? virtuals[face.virtual_index[corner]] : Virtual{};
+      };
+      fans[k] = {face.vertex[j], face.vertex[l], face.side[i], face.side[l], face.side[j],
+                 face.cos_angle[j], face.cos_angle[l], virtual_of(j), virtual_of(l)};
+    }
+  // Reverse map: virtual vertex -> the obtuse corners (3f + i) that use it.
+  virtual_offsets.assign(static_cast<std::size_t>(mesh.n_vertices) + 1, 0);
+  for (const Face& face : faces)
+    for (int i = 0; i < 3; ++i)
+      if (face.virtual_index[i] >= 0) ++virtual_offsets[virtuals[face.virtual_index[i]].vertex + 1];
+  for (index_t v = 0; v < mesh.n_vertices; ++v) virtual_offsets[v + 1] += virtual_offsets[v];
+  virtual_uses.resize(static_cast<std::size_t>(virtual_offsets.back()));
+  std::vector<index_t> cursor(virtual_offsets.begin(), virtual_offsets.end() - 1);
+  for (const Face& face : faces)
+    for (int i = 0; i < 3; ++i)
+      if (face.virtual_index[i] >= 0)
+        virtual_uses[cursor[virtuals[face.virtual_index[i]].vertex]++] = {
+            face.vertex[i], face.vertex[(i + 1) % 3], face.vertex[(i + 2) % 3],
+            face.side[i],   face.side[(i + 2) % 3],   face.cos_angle[i],
+            virtuals[face.virtual_index[i]]};
+}
+
+void FastMarchingMesh::find_virtual(index_t face, int corner, int max_steps) {
+  const MeshConnectivity& m = mesh_;
+  const index_t* fv = &m.faces[3 * face];
+  const index_t va = fv[(corner + 1) % 3], vb = fv[(corner + 2) % 3];
+  const double b = faces[face].side[corner];            // |CA|
+  const double a = faces[face].side[(corner + 2) % 3];  // |CB|
+  const double cos_t = faces[face].cos_angle[corner];
+  const double theta = std::acos(cos_t);
+  if (!(a > 0 && b > 0)) return;
+  // Frame: C at 0, A on +x, B at angle θ. The acute section: angles in [θ − π/2, π/2].
+  const double lo = theta - M_PI / 2, hi = M_PI / 2;
+  Vec2 P{b, 0}, R{a * cos_t, a * std::sin(theta)};
+  index_t vp = va, vr = vb, current = face;
+  index_t edge = m.face_edges[3 * face + (corner + 1) % 3];  // side A–B
+  for (int step = 0; step < max_steps; ++step) {
+    if (m.edge_face_offsets[edge + 1] - m.edge_face_offsets[edge] != 2) return;  // boundary or non-manifold
+    const index_t f0 = m.edge_faces[m.edge_face_offsets[edge]], f1 = m.edge_faces[m.edge_face_offsets[edge] + 1];
+    const index_t next = f0 == current ? f1 : f0;
+    // Third vertex of `next` and its distances to vp and vr.
+    const index_t* nv = &m.faces[3 * next];
+    int k = 0;
+    while (k < 3 && (nv[k] == vp || nv[k] == vr)) ++k;
+    if (k == 3) return;
+    const index_t v = nv[k];
+    double dvp = -1, dvr = -1;
+    for (int s = 0; s < 3; ++s) {
+      const index_t x = nv[s], y = nv[(s + 1) % 3];
+      const double l = faces[next].side[s];
+      if ((x == v && y == vp) || (x == vp && y == v)) dvp = l;
+      if ((x == v && y == vr) || (x == vr && y == v)) dvr = l;
+    }
+    if (dvp <= 0 || dvr <= 0) return;
+    // The unfolded vertex lies on the far side of P–R from C: C is on the left of R -> P.
+    // C lies left of P -> R (P is the endpoint at the smaller angle): V' goes on the right.
+    const Vec2 V = place_left(R, P, dvr, dvp);
+    const double ang = std::atan2(V.y, V.x);
+    if (ang >= lo && ang <= hi) {
+      faces[face].virtual_index[corner] = static_cast<index_t>(virtuals.size());
+      virtuals.push_back({v, norm(V), std::cos(ang), std::cos(theta - ang)});
+      ++n_unfolded_;
+      return;
+    }
+    // Continue through the edge the wedge leaves by.
+    const index_t e_vp = [&] {
+      for (int s = 0; s < 3; ++s) {
+        const index_t x = nv[s], y = nv[(s + 1) % 3];
+        if ((x == v && y == vp) || (x == vp && y == v)) return m.face_edges[3 * next + s];
+      }
+      return index_t(-1);
+    }();
+    const index_t e_vr = [&] {
+      for (int s = 0; s < 3; ++s) {
+        const index_t x = nv[s], y = nv[(s + 1) % 3];
+        if ((x == v && y == vr) || (x == vr && y == v)) return m.face_edges[3 * next + s];
+      }
+      return index_t(-1);
+    }();
+    if (ang < lo) {  // V' is on A's side: the wedge exits through V'–R
+      P = V, vp = v, edge = e_vr;
+    } else {  // on B's side: through P–V'
+      R = V, vr = v, edge = e_vp;
+    }
+    if (edge < 0) return;
+    current = next;
+    // Stop once the strip no longer touches A or B (the search left C's neighbourhood).
+    if (vp != va && vr != vb) return;
+  }
+}
+
+FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<FastMarchingSeed>& seeds,
+                                 const FastMarchingOptions& options) {
+  const MeshConnectivity& m = fm.mesh();
+  const index_t n = m.n_vertices;
+  GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
+  FastMarchingResult r;
+  r.distance.assign(n, kInf);
+  r.label.assign(n, -1);
+  std::vector<char> state(n, 0);  // 0 far, 1 front, 2 computed
+  std::vector<char> frozen(n, 0);
+  IndexedHeap<index_t> heap(static_cast<std::size_t>(n));
+  for (const FastMarchingSeed& s : seeds) {
+    GEODESIA_REQUIRE(s.vertex >= 0 && s.vertex < n, "seed vertex " << s.vertex << " is out of range");
+    GEODESIA_REQUIRE(std::isfinite(s.distance) && s.distance >= 0, "seed distance " << s.distance << " is invalid");
+    if (s.distance > options.max_distance) continue;
+    if (s.distance < r.distance[s.vertex] || (s.distance == r.distance[s.vertex] && s.label < r.label[s.vertex])) {
+      r.distance[s.vertex] = s.distance;
+      r.label[s.vertex] = s.label;
+      frozen[s.vertex] = 1;
+      state[s.vertex] = 1;
+      heap.push_or_decrease(s.vertex, s.distance);
+    }
+  }
+  std::vector<char> is_target;
+  std::size_t targets_left = 0;
+  if (!options.targets.empty()) {
+    is_target.assign(n, 0);
+    for (index_t t : options.targets) {
+      GEODESIA_REQUIRE(t >= 0 && t < n, "target vertex " << t << " is out of range");
+      if (!is_target[t]) ++targets_left;
+      is_target[t] = 1;
+    }
+  }
+
+  // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
+  // corner, |CB| = a), angle cosine at C, and C's virtual vertex (vertex -1 when none).
+  auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double cos_c,
+                    const FastMarchingMesh::Virtual& vt) {
+    if (state[c] == 2 || frozen[c]) return;
+    const bool a_done = state[ia] == 2, b_done = state[ib] == 2;
+    const double da = r.distance[ia], db = r.distance[ib];
+    double best = kInf;
+    index_t label = -1;
+    auto consider = [&](double value, index_t l) {
+      if (value < best) best = value, label = l;
+    };
+    if (a_done) consider(da + b, r.label[ia]);
+    if (b_done) consider(db + a, r.label[ib]);
+    // Mixed-label faces keep edge updates: a planar front between two sources undercuts.
+    if (a_done && b_done && r.label[ia] == r.label[ib]) consider(triangle_update(da, db, a, b, cos_c), r.label[ia]);
+    if (vt.vertex >= 0) {
+      if (state[vt.vertex] == 2) {
+        const double dv = r.distance[vt.vertex];
+        const index_t lv = r.label[vt.vertex];
+        consider(dv + vt.c, lv);  // the unfolded segment C–V' runs inside the strip
+        if (a_done && r.label[ia] == lv) consider(triangle_update(da, dv, vt.c, b, vt.cos_a), lv);
+        if (b_done && r.label[ib] == lv) consider(triangle_update(dv, db, a, vt.c, vt.cos_b), lv);
+      }
+    }
+    if (best < r.distance[c] && best <= options.max_distance) {
+      r.distance[c] = best;
+      r.label[c] = label;
+      state[c] = 1;
+      heap.push_or_decrease(c, best);
+    }
+  };
+
+  while (!heap.empty()) {
+    const auto v = heap.pop().second;
+#if defined(__GNUC__)
+    // The next vertex to accept is usually the new top: fetch its face list meanwhile.
+    if (!heap.empty()) __builtin_prefetch(fm.fans.data() + m.vertex_face_offsets[heap.top()]);
+#endif
+    state[v] = 2;
+    ++r.accepted;
+    if (!is_target.empty() && is_target[v] && --targets_left == 0) break;
+    // Faces (v, p, q): p's neighbours are A = q, B = v; q's are A = v, B = p.
+    for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
+      const FastMarchingMesh::FanEntry& e = fm.fans[k];
+      update(e.p, e.q, v, e.pq, e.vp, e.cos_p, e.virtual_p);
+      update(e.q, v, e.p, e.vq, e.pq, e.cos_q, e.virtual_q);
+    }
+    // Obtuse corners elsewhere that use v as their virtual vertex.
+    for (index_t k = fm.virtual_offsets[v]; k < fm.virtual_offsets[v + 1]; ++k) {
+      const FastMarchingMesh::VirtualUse& u = fm.virtual_uses[k];
+      update(u.c, u.a_vertex, u.b_vertex, u.b, u.a, u.cos_c, u.virtual_c);
+    }
+  }
+  // After an early stop, what is left in the heap is tentative.
+  if (!heap.empty())
+    for (index_t v = 0; v < n; ++v)
+      if (state[v] == 1) {
+        r.distance[v] = kInf;
+        r.label[v] = -1;
+      }
+  return r;
+}
+
+}  // namespace geodesia

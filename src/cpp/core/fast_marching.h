@@ -1,0 +1,92 @@
+// Fast Marching on triangle meshes (Kimmel & Sethian 1998): Dijkstra's front with the
+// planar-front triangle update, and virtual vertices found by unfolding for obtuse corners.
+// Works from edge lengths only, on any mesh: unfolding stops at boundary and non-manifold edges.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "mesh_connectivity.h"
+
+namespace geodesia {
+
+struct FastMarchingOptions {
+  double max_distance = std::numeric_limits<double>::infinity();
+  std::vector<index_t> targets;  // stop once all are accepted (empty: no early stop)
+  bool unfold_obtuse = true;     // Kimmel–Sethian virtual vertices at obtuse corners
+  int max_unfold_steps = 24;     // cap on the faces crossed per obtuse corner
+};
+
+struct FastMarchingSeed {
+  index_t vertex;
+  double distance;  // exact initial value; the vertex is frozen (never updated)
+  index_t label;
+};
+
+struct FastMarchingResult {
+  std::vector<double> distance;  // inf where not reached
+  std::vector<index_t> label;    // nearest source, -1 where not reached
+  std::int64_t accepted = 0;     // vertices accepted (visited)
+};
+
+// Precomputed geometry: side lengths, corner cosines and virtual vertices of obtuse corners.
+class FastMarchingMesh {
+ public:
+  FastMarchingMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths,
+                   bool unfold_obtuse, int max_unfold_steps);
+
+  const MeshConnectivity& mesh() const { return mesh_; }
+  std::int64_t n_obtuse() const { return n_obtuse_; }
+  std::int64_t n_unfolded() const { return n_unfolded_; }
+
+  // Virtual vertex of corner (f, i): vertex -1 when none; c = unfolded |C V'|; angle_a = angle
+  // between CA and CV' (A = next corner), angle_b = between CV' and CB (B = previous corner).
+  struct Virtual {
+    index_t vertex = -1;
+    double c = 0, cos_a = 0, cos_b = 0;
+  };
+
+  // Everything an update reads about one face, packed together (one or two cache lines).
+  struct Face {
+    index_t vertex[3];
+    index_t virtual_index[3];  // into `virtuals`, -1 unless the corner is obtuse and unfolded
+    double side[3];            // side i joins corner i and i + 1
+    double cos_angle[3];       // at corner i
+  };
+
+  // Per vertex v and incident face (v, p, q) in face order: what accepting v needs to update p
+  // and q, stored contiguously per vertex (CSR parallel to the mesh's vertex_face_offsets).
+  struct FanEntry {
+    index_t p, q;
+    double vp, vq, pq;
+    double cos_p, cos_q;
+    Virtual virtual_p, virtual_q;  // copies (vertex -1: none), read in place for locality
+  };
+
+  const MeshConnectivity& mesh_;
+  std::vector<Face> faces;
+  std::vector<FanEntry> fans;
+  std::vector<Virtual> virtuals;
+  // Vertex V -> the obtuse corners whose virtual vertex is V, with all an update reads.
+  struct VirtualUse {
+    index_t c, a_vertex, b_vertex;
+    double b, a, cos_c;
+    Virtual virtual_c;
+  };
+  std::vector<index_t> virtual_offsets;
+  std::vector<VirtualUse> virtual_uses;
+
+ private:
+  void find_virtual(index_t face, int corner, int max_steps);
+  std::int64_t n_obtuse_ = 0, n_unfolded_ = 0;
+};
+
+FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<FastMarchingSeed>& seeds,
+                                 const FastMarchingOptions& options);
+
+// The planar-front update of corner C from supports A and B (values da, db; |CA| = b, |CB| = a,
+// cos of the angle at C): the larger root when the front comes from outside the triangle,
+// else the edge updates min(da + b, db + a). Exposed for tests.
+double triangle_update(double da, double db, double a, double b, double cos_c);
+
+}  // namespace geodesia

@@ -1,0 +1,51 @@
+"""Shared argument handling of the vertex-front methods (Dijkstra, Fast Marching)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..mesh import TriangleMesh
+from ..points import PointSet, as_points
+
+_NO_TARGETS = np.zeros(0, dtype=np.int32)
+
+
+def check_max_distance(max_distance: Any, where: str) -> float:
+    if max_distance is None:
+        return np.inf
+    try:
+        value = float(max_distance)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: max_distance must be a number or None; got {max_distance!r}") from None
+    if np.isnan(value) or value < 0:
+        raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
+    return value
+
+
+def as_target_vertices(mesh: TriangleMesh, targets: Any, where: str) -> np.ndarray:
+    """Vertices whose settling ends the search (a face-point target needs its three corners)."""
+    if targets is None:
+        return _NO_TARGETS
+    pts = as_points(mesh, targets, where, name="targets")
+    corners = mesh.faces[pts.face[~pts.is_vertex]].ravel()
+    return np.unique(np.concatenate([pts.vertex[pts.is_vertex], corners])).astype(np.int32)
+
+
+def corner_seeds(mesh: TriangleMesh, pts: PointSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seeds of a vertex front: vertex sources start at 0, a face point starts its face's corners
+    at their exact in-face distance to it. Returns (vertices, distances, labels) for the core."""
+    v = pts.is_vertex
+    labels = np.arange(len(pts), dtype=np.int32)
+    if v.all():
+        return pts.vertex.astype(np.int32), np.zeros(len(pts)), labels
+    corners = mesh.faces[pts.face[~v]]  # (k, 3)
+    corner_pos = mesh.vertices[corners]
+    point_pos = np.einsum("kc,kcd->kd", pts.bary[~v], corner_pos)
+    corner_d = np.linalg.norm(corner_pos - point_pos[:, None, :], axis=2)
+    seed_v = np.concatenate([pts.vertex[v], corners.ravel()]).astype(np.int32)
+    seed_d = np.concatenate([np.zeros(int(v.sum())), corner_d.ravel()])
+    seed_l = np.concatenate([labels[v], np.repeat(labels[~v], 3)]).astype(np.int32)
+    return seed_v, seed_d, seed_l

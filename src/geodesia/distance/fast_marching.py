@@ -1,0 +1,91 @@
+"""Fast Marching on triangle meshes (Kimmel & Sethian 1998), with obtuse-corner unfolding.
+
+Dijkstra's front (Far → Front → Computed) where a vertex's value comes from the planar-front
+update of a triangle whose two other corners are Computed: the larger root of the quadratic,
+accepted only when the front comes from outside the triangle, else the edge updates. At obtuse
+corners the update is also taken through a virtual vertex found by unfolding the neighbouring
+triangles into the acute section, which keeps the scheme consistent on obtuse meshes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..errors import InputError
+from ..mesh import TriangleMesh
+from ..points import as_points
+from ..results import PropagationResult
+from ._front import as_target_vertices, check_max_distance, corner_seeds
+
+__all__ = ["FastMarchingSolver"]
+
+
+class FastMarchingSolver:
+    """Fast Marching distances on a triangle mesh.
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        Any mesh: non-manifold edges and boundaries stop the unfolding, not the propagation.
+    unfold_obtuse : bool
+        Find Kimmel–Sethian virtual vertices for obtuse corners (default). Off: the plain update
+        with causality tests (consistent but Dijkstra-like on obtuse triangles).
+    max_unfold_steps : int
+        Faces crossed at most per obtuse corner while unfolding.
+
+    Notes
+    -----
+    Kimmel & Sethian, "Computing geodesic paths on manifolds", PNAS 1998. O(n log n) per query in
+    C++ (GIL released), first-order accurate. A face-point source fixes its face's corners at their
+    exact in-face distances. Faces whose supports come from different sources use edge updates
+    (a planar front between two sources would undercut).
+    ``solver.n_obtuse`` / ``solver.n_unfolded`` count obtuse corners and those given a virtual vertex.
+
+    Examples
+    --------
+    >>> import geodesia as gd
+    >>> mesh = gd.examples.plane_grid(33, 33)
+    >>> d = gd.FastMarchingSolver(mesh).distance(0)
+    >>> bool(abs(d[-1] - 2 ** 0.5) < 1e-9)   # along the grid diagonal the front is exact
+    True
+    """
+
+    def __init__(self, mesh: TriangleMesh, *, unfold_obtuse: bool = True, max_unfold_steps: int = 24):
+        if not isinstance(mesh, TriangleMesh):
+            raise InputError(f"FastMarchingSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        steps_ok = isinstance(max_unfold_steps, (int, np.integer)) and not isinstance(max_unfold_steps, bool)
+        if not steps_ok or not 0 <= max_unfold_steps <= 1000:
+            raise InputError(f"FastMarchingSolver: max_unfold_steps must be an integer in [0, 1000]; got {max_unfold_steps!r}")
+        self.mesh = mesh
+        self._fm = _core.FastMarchingMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths),
+                                          bool(unfold_obtuse), int(max_unfold_steps))
+        self.n_obtuse = int(self._fm.n_obtuse)
+        self.n_unfolded = int(self._fm.n_unfolded)
+        self.last_visited = 0
+
+    def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
+        """Distances and nearest-source labels (``predecessor`` is -1: fast marching keeps no tree)."""
+        dist, label = self._run(sources, max_distance, targets, "FastMarchingSolver.propagate")
+        result = PropagationResult(dist, label.astype(np.int64), np.full(len(dist), -1, dtype=np.int64))
+        for a in (result.distance, result.nearest_source, result.predecessor):
+            a.flags.writeable = False
+        return result
+
+    def distance(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> np.ndarray:
+        """(n_vertices,) distance to the nearest source; inf where unreachable.
+
+        With ``targets`` the front stops once they are all accepted (others may be inf); with
+        ``max_distance``, vertices beyond it are inf.
+        """
+        return self._run(sources, max_distance, targets, "FastMarchingSolver.distance")[0]
+
+    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
+        pts = as_points(self.mesh, sources, where)
+        limit = check_max_distance(max_distance, where)
+        target_vertices = as_target_vertices(self.mesh, targets, where)
+        dist, label, visited = self._fm.run(*corner_seeds(self.mesh, pts), limit, target_vertices)
+        self.last_visited = int(visited)
+        return dist, label

@@ -1,0 +1,163 @@
+"""Fast Marching: the triangle update, obtuse unfolding, convergence on developable meshes, options."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia as gd
+from geodesia import _core
+from conftest import fin, two_components
+
+
+def mean_rel(d, truth):
+    return np.abs(d - truth).mean() / truth.max()
+
+
+def test_triangle_update_reproduces_planar_fronts():
+    """A plane wave through A and B reaches C exactly when it comes from outside the triangle."""
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(2000):
+        pa, pb, pc = rng.normal(size=(3, 2))
+        n = rng.normal(size=2)
+        n /= np.linalg.norm(n)
+        da, db, dc = pa @ n, pb @ n, pc @ n
+        shift = -min(da, db)
+        da, db, dc = da + shift, db + shift, dc + shift
+        b, a = np.linalg.norm(pa - pc), np.linalg.norm(pb - pc)
+        cos_c = (pa - pc) @ (pb - pc) / (a * b)
+        # The front comes from outside iff -n (the direction back to the front) is inside angle C.
+        m = np.linalg.solve(np.stack([pa - pc, pb - pc], 1), -n)
+        t = _core.fmm_triangle_update(da, db, a, b, cos_c)
+        if np.all(m > 1e-6) and dc >= max(da, db) + 1e-9:
+            assert t == pytest.approx(dc, rel=1e-9, abs=1e-9)
+            checked += 1
+        else:
+            assert t <= min(da + b, db + a) + 1e-12  # never worse than the edge updates
+    assert checked > 100
+
+
+def test_triangle_update_edge_fallback():
+    # Degenerate corner: only edge updates.
+    assert _core.fmm_triangle_update(0.0, 1.0, 1.0, 1.0, 1.0) == 1.0
+    assert _core.fmm_triangle_update(np.inf, 0.5, 2.0, 1.0, 0.0) == 2.5
+
+
+@pytest.mark.parametrize("jitter", [0.0, 0.3])
+def test_plane_converges(jitter):
+    errors, hs = [], []
+    for n in (9, 17, 33, 65):
+        m = gd.examples.plane_grid(n, n, jitter=jitter, seed=1)
+        s = (n // 2) * n + n // 2
+        d = gd.distance(m, s, method="fast_marching")
+        errors.append(mean_rel(d, m.analytic_distance(s)))
+        hs.append(m.mean_edge_length)
+        assert np.all(d >= m.analytic_distance(s) - 1e-12)  # an upper bound on flat meshes
+    order = np.polyfit(np.log(hs), np.log(errors), 1)[0]
+    assert order > 0.4 and errors[-1] < 0.01  # observed: about 0.7 (regular), 0.5 (jittered)
+
+
+def test_grid_diagonal_and_axes_are_exact():
+    m = gd.examples.plane_grid(17, 17)
+    d = gd.distance(m, 0, method="fast_marching")
+    truth = m.analytic_distance(0)
+    axes = np.r_[0:17, 0:17 * 17:17]
+    diag = np.arange(17) * 18
+    np.testing.assert_allclose(d[axes], truth[axes], atol=1e-12)
+    np.testing.assert_allclose(d[diag], truth[diag], atol=1e-12)
+
+
+@pytest.mark.parametrize("make", [lambda: gd.examples.cylinder(48, 17), lambda: gd.examples.cone(48, 16)])
+def test_developable_meshes(make):
+    m = make()
+    s = m.n_vertices // 2
+    assert mean_rel(gd.FastMarchingSolver(m).distance(s), m.analytic_distance(s)) < 0.015
+
+
+def test_obtuse_unfolding_beats_plain_update():
+    m = gd.examples.obtuse_plane(41, 60, dy=0.08)
+    assert np.degrees(m.corner_angles.max()) > 160
+    s = 30 * 41 + 20
+    truth = m.analytic_distance(s)
+    unfolded = gd.FastMarchingSolver(m)
+    plain = gd.FastMarchingSolver(m, unfold_obtuse=False)
+    assert unfolded.n_unfolded > 0.95 * unfolded.n_obtuse
+    e_unfolded = mean_rel(unfolded.distance(s), truth)
+    e_plain = mean_rel(plain.distance(s), truth)
+    e_graph = mean_rel(gd.distance(m, s), truth)
+    assert e_unfolded < 0.003 and e_unfolded < e_plain / 10 and e_plain < e_graph
+
+
+def test_sphere_converges():
+    errs = [mean_rel(gd.FastMarchingSolver(m).distance(0), m.analytic_distance(0))
+            for m in (gd.examples.icosphere(k) for k in (2, 3, 4))]
+    assert errs[0] > errs[1] > errs[2] and errs[2] < 0.01
+
+
+def test_multi_source_is_close_to_min_and_labels_are_nearest():
+    m = gd.examples.plane_grid(33, 33)
+    solver = gd.FastMarchingSolver(m)
+    sources = [0, 1088, 560]
+    single = np.array([solver.distance(s) for s in sources])
+    r = solver.propagate(sources)
+    # Faces between two sources use edge updates, so the multi-source front is a little longer there.
+    assert np.abs(r.distance - single.min(axis=0)).max() < 0.03 * r.distance.max()
+    assert np.abs(r.distance - single.min(axis=0)).mean() < 0.002 * r.distance.max()
+    truth = np.array([m.analytic_distance(s) for s in sources])
+    agree = r.nearest_source == truth.argmin(axis=0)
+    assert agree.mean() > 0.97
+
+
+def test_face_point_source_first_ring_exact():
+    m = gd.examples.plane_grid(9, 9)
+    p = gd.SurfacePoint(20, [0.2, 0.5, 0.3])
+    d = gd.FastMarchingSolver(m).distance(p)
+    truth = m.analytic_distance(p)
+    np.testing.assert_allclose(d[m.faces[20]], truth[m.faces[20]], rtol=1e-12)
+    assert mean_rel(d, truth) < 0.05
+
+
+def test_targets_and_max_distance():
+    m = gd.examples.plane_grid(40, 40)
+    solver = gd.FastMarchingSolver(m)
+    full = solver.distance(0)
+    near = solver.distance(0, targets=[41])
+    assert near[41] == full[41] and solver.last_visited < m.n_vertices // 10
+    capped = solver.distance(0, max_distance=0.3)
+    inside = full <= 0.3
+    np.testing.assert_array_equal(capped[inside], full[inside])
+    assert np.all(np.isinf(capped[~inside]))
+
+
+def test_robust_on_non_manifold_disconnected_and_unreferenced():
+    d = gd.FastMarchingSolver(fin()).distance(2)
+    assert np.all(np.isfinite(d))
+    d = gd.FastMarchingSolver(two_components()).distance(0)
+    assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))
+    lonely = gd.TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 3, 3]], [[0, 1, 2]])
+    assert gd.FastMarchingSolver(lonely).distance(3).tolist() == [np.inf, np.inf, np.inf, 0.0]
+
+
+def test_options_are_validated():
+    m = gd.examples.plane_grid(4, 4)
+    with pytest.raises(gd.InputError, match="max_unfold_steps"):
+        gd.FastMarchingSolver(m, max_unfold_steps=-1)
+    with pytest.raises(gd.InputError, match="out of range"):
+        gd.FastMarchingSolver(m).distance(99)
+    with pytest.raises(gd.InputError, match="must be a TriangleMesh"):
+        gd.FastMarchingSolver(None)
+    with pytest.raises(ValueError, match="out of range"):
+        gd.FastMarchingSolver(m)._fm.run(np.array([99], np.int32), np.zeros(1), np.zeros(1, np.int32), np.inf,
+                                         np.zeros(0, np.int32))
+
+
+def test_better_than_potpourri3d_fmm():
+    pp3d = pytest.importorskip("potpourri3d")
+    m = gd.examples.plane_grid(33, 33, jitter=0.4, seed=4)
+    s = 16 * 33 + 16
+    truth = m.analytic_distance(s)
+    ours = gd.FastMarchingSolver(m).distance(s)
+    theirs = np.asarray(pp3d.MeshFastMarchingDistanceSolver(np.asarray(m.vertices), np.asarray(m.faces))
+                        .compute_distance([[(s, [])]])).ravel()
+    assert mean_rel(ours, truth) < mean_rel(theirs, truth)
