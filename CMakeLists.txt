@@ -15,6 +15,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/intrinsic_triangulation.cpp
   src/cpp/core/heat_method.cpp
   src/cpp/core/fast_marching.cpp
+  src/cpp/core/backtrace.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -36,6 +37,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_intrinsic.cpp
   src/cpp/bindings/bind_heat.cpp
   src/cpp/bindings/bind_fast_marching.cpp
+  src/cpp/bindings/bind_backtrace.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

@@ -22,6 +22,12 @@ from _common import machine, mesh_paths, timed_pair
 
 
 def exact_reference(v, f, src):
+    """pygeodesic's exact distances, or None (it segfaults on non-manifold or misoriented meshes)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        m = gd.TriangleMesh(v, f)
+    if not (m.is_edge_manifold and m.is_consistently_oriented):
+        return None
     try:
         import pygeodesic.geodesic as geodesic
     except ImportError:
@@ -34,8 +40,10 @@ def exact_reference(v, f, src):
 
 
 def errors(d, truth):
+    if truth is None:
+        return float("nan"), float("nan")
     ok = np.isfinite(truth) & np.isfinite(d)
-    if truth is None or not ok.any():
+    if not ok.any():
         return float("nan"), float("nan")
     e = np.abs(d[ok] - truth[ok]) / truth[ok].max()
     return float(e.mean()), float(e.max())

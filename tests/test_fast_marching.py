@@ -161,3 +161,51 @@ def test_better_than_potpourri3d_fmm():
     theirs = np.asarray(pp3d.MeshFastMarchingDistanceSolver(np.asarray(m.vertices), np.asarray(m.faces))
                         .compute_distance([[(s, [])]])).ravel()
     assert mean_rel(ours, truth) < mean_rel(theirs, truth)
+
+
+# ---------------------------------------------------------------------- back-traced paths
+@pytest.mark.parametrize("method", ["fast_marching", "heat"])
+def test_backtraced_path_on_plane(method):
+    m = gd.examples.plane_grid(33, 33, jitter=0.3, seed=2)
+    s, t = 0, 33 * 33 - 1
+    path = gd.geodesic_path(m, s, t, method=method)
+    straight = np.linalg.norm(m.vertices[t] - m.vertices[s])
+    assert straight <= path.length < straight * 1.01
+    assert np.allclose(path.points[0], m.vertices[s]) and np.allclose(path.points[-1], m.vertices[t])
+    assert np.allclose(path.surface_points.positions(m), path.points)
+    assert np.all(np.abs(path.points[:, 2]) < 1e-12)
+
+
+def test_backtrace_of_exact_field_is_nearly_straight_and_monotone():
+    m = gd.examples.plane_grid(21, 21, jitter=0.3, seed=5)
+    target = gd.SurfacePoint(300, [0.3, 0.3, 0.4])
+    d = m.analytic_distance(10)
+    path = gd.backtrace_path(m, d, target, 10)
+    straight = np.linalg.norm(target.position(m) - m.vertices[10])
+    assert straight <= path.length < straight * 1.01  # the P1 interpolant of a cone is not a cone
+    values = [float(b @ d[m.faces[f]]) for f, b in zip(path.surface_points.faces, path.surface_points.barycentric)]
+    assert np.all(np.diff(values) >= -1e-12)  # from the source up to the target
+
+
+def test_backtrace_goes_around_a_hole():
+    m = gd.examples.plane_with_hole(26)
+    xy = m.vertices[:, :2]
+    s = int(np.argmin(np.linalg.norm(xy - [0.5, 0.0], axis=1)))
+    t = int(np.argmin(np.linalg.norm(xy - [0.5, 1.0], axis=1)))
+    path = gd.geodesic_path(m, s, t, method="fast_marching")
+    exact = m.analytic_distance(s)[t]
+    assert exact <= path.length + 1e-9 and path.length < exact * 1.02
+
+
+def test_backtrace_to_face_point_source_and_errors():
+    m = gd.examples.plane_grid(9, 9)
+    src = gd.SurfacePoint(5, [0.2, 0.3, 0.5])
+    d = gd.FastMarchingSolver(m).distance(src)
+    path = gd.backtrace_path(m, d, 80, src)
+    assert np.allclose(path.points[0], src.position(m))
+    with pytest.raises(gd.InputError, match="shape"):
+        gd.backtrace_path(m, d[:-1], 80, src)
+    with pytest.raises(gd.InputError, match="not reached"):
+        gd.backtrace_path(m, np.full(m.n_vertices, np.inf), 80, 0)
+    with pytest.raises(gd.SolverError, match="local minimum"):
+        gd.backtrace_path(m, np.zeros(m.n_vertices), 80, 0)  # a flat field leads nowhere

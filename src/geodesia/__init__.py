@@ -7,7 +7,7 @@ from .distance import FastMarchingSolver, GraphSolver, HeatSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
-from .paths import geodesic_path
+from .paths import backtrace_path, geodesic_path
 from .points import SurfacePoint, SurfacePoints
 from .results import Path, PropagationResult
 
@@ -18,6 +18,6 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "load", "save", "save_field", "examples",
+    "distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

@@ -4,21 +4,40 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..distance.fast_marching import FastMarchingSolver
 from ..distance.graph import GraphSolver
+from ..distance.heat import HeatSolver
 from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..results import Path
+from .backtrace import backtrace_path
 
-__all__ = ["geodesic_path", "PATH_METHODS"]
+__all__ = ["geodesic_path", "backtrace_path", "PATH_METHODS"]
+
+
+def _traced(solver_class):
+    """A path method that back-traces the solver's distance field from the target."""
+
+    def method(mesh: TriangleMesh, source: Any, target: Any) -> Path:
+        return backtrace_path(mesh, solver_class(mesh).distance(source), target, source)
+
+    return method
+
 
 # method name -> function(mesh, source, target) -> Path; later method families register here.
-PATH_METHODS = {"graph": lambda mesh, source, target: GraphSolver(mesh).path(source, target)}
+PATH_METHODS = {
+    "graph": lambda mesh, source, target: GraphSolver(mesh).path(source, target),
+    "fast_marching": _traced(FastMarchingSolver),
+    "heat": _traced(HeatSolver),
+}
 
 
 def geodesic_path(mesh: TriangleMesh, source: Any, target: Any, method: str = "graph") -> Path:
     """A shortest path from ``source`` to ``target`` (vertex indices or `SurfacePoint`s).
 
-    ``method="graph"`` gives the shortest edge path (Dijkstra), an upper bound of the geodesic.
+    ``method="graph"``: the shortest edge path (Dijkstra), an upper bound of the geodesic.
+    ``"fast_marching"`` / ``"heat"``: the distance field from ``source`` back-traced from
+    ``target`` (`backtrace_path`), crossing faces.
     """
     if not isinstance(mesh, TriangleMesh):
         raise InputError(f"geodesic_path: mesh must be a TriangleMesh; got {type(mesh).__name__}")

@@ -1,0 +1,71 @@
+"""Fast Marching: geodesia vs potpourri3d's MeshFastMarchingDistanceSolver and our own Dijkstra.
+
+Same meshes, same run: one source to all vertices (medians of alternating runs), and mean / max
+error against exact distances (pygeodesic) relative to the largest distance. Also shows the heat
+method's error for reference.
+
+    python benchmarks/bench_fast_marching.py            # every mesh in ../shared/meshes
+    python benchmarks/bench_fast_marching.py --smoke    # a small built-in mesh (CI)
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+import numpy as np
+
+import geodesia as gd
+from _common import machine, mesh_paths, timed_pair
+from bench_heat import clean, errors, exact_reference
+
+
+def bench(name, mesh, repeat):
+    v, f = clean(mesh)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        mesh = gd.TriangleMesh(v, f)
+    src = 0
+    fmm = gd.FastMarchingSolver(mesh)
+    dij = gd.GraphSolver(mesh)
+    t_fmm, t_dij, d_fmm, d_dij = timed_pair(lambda: fmm.distance(src), lambda: dij.distance(src), 3 * repeat)
+    truth = exact_reference(v, f, src)
+    line = [f"{name:20s} {mesh.n_faces:8d}", f"fmm/dijkstra {t_fmm / t_dij:5.2f}"]
+    try:
+        import potpourri3d as pp3d
+
+        theirs = pp3d.MeshFastMarchingDistanceSolver(v, f)
+        t_fmm2, t_pp, _, d_pp = timed_pair(lambda: fmm.distance(src),
+                                           lambda: np.asarray(theirs.compute_distance([[(src, [])]])).ravel(), 3 * repeat)
+        line.append(f"fmm/pp3d {t_fmm2 / t_pp:5.2f}")
+        e_pp = errors(d_pp, truth)
+    except Exception as exc:  # noqa: BLE001 - potpourri3d raises on non-manifold meshes
+        line.append(f"pp3d: {type(exc).__name__}")
+        e_pp = (np.nan, np.nan)
+    e_fmm, e_dij = errors(d_fmm, truth), errors(d_dij, truth)
+    e_heat = errors(gd.HeatSolver(mesh).distance(src), truth)
+    line.append("meanE/maxE fmm {:.2%}/{:.2%} pp3d {:.2%}/{:.2%} dijkstra {:.2%}/{:.2%} heat {:.2%}/{:.2%}".format(
+        *e_fmm, *e_pp, *e_dij, *e_heat))
+    line.append(f"obtuse unfolded {fmm.n_unfolded}/{fmm.n_obtuse}")
+    print("  ".join(line))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("meshes", nargs="*")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    if args.smoke:
+        bench("icosphere(4)", gd.examples.icosphere(4), 1)
+        return
+    for path in mesh_paths(args.meshes):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            mesh = gd.load(path)
+        bench(path.name, mesh, args.repeat)
+
+
+if __name__ == "__main__":
+    main()
