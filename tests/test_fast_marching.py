@@ -149,7 +149,7 @@ def test_options_are_validated():
         gd.FastMarchingSolver(None)
     with pytest.raises(ValueError, match="out of range"):
         gd.FastMarchingSolver(m)._fm.run(np.array([99], np.int32), np.zeros(1), np.zeros(1, np.int32), np.inf,
-                                         np.zeros(0, np.int32))
+                                         np.zeros(0, np.int32), 0, np.zeros((0, 3)), np.zeros(0), 0.0)
 
 
 def test_better_than_potpourri3d_fmm():
@@ -209,3 +209,56 @@ def test_backtrace_to_face_point_source_and_errors():
         gd.backtrace_path(m, np.full(m.n_vertices, np.inf), 80, 0)
     with pytest.raises(gd.SolverError, match="local minimum"):
         gd.backtrace_path(m, np.zeros(m.n_vertices), 80, 0)  # a flat field leads nowhere
+
+
+# ---------------------------------------------------------------------- heuristic (A*) queries
+def test_graph_astar_is_exact_and_visits_less():
+    m = gd.examples.plane_grid(50, 50, jitter=0.3, seed=7)
+    solver = gd.GraphSolver(m)
+    s, t = 0, 50 * 30 + 20
+    full = solver.distance(s)[t]
+    index = gd.LandmarkIndex(m, 8)
+    visited = {}
+    for h in (None, "euclidean", index):
+        assert solver.distance_between(s, t, heuristic=h) == full
+        visited[type(h).__name__] = solver.last_visited
+    assert visited["LandmarkIndex"] < visited["str"] < visited["NoneType"]
+    # A face-point target: the corner bound with slack keeps it exact.
+    p = gd.SurfacePoint(1000, [0.2, 0.3, 0.5])
+    expect = solver.distance_between(s, p)
+    assert solver.distance_between(s, p, heuristic=index) == pytest.approx(expect, rel=1e-15)
+    assert solver.distance_between(s, p, heuristic="euclidean") == pytest.approx(expect, rel=1e-15)
+
+
+def test_landmark_bound_is_a_lower_bound():
+    m = gd.examples.icosphere(3)
+    index = gd.LandmarkIndex(m, 6)
+    d = gd.GraphSolver(m).distance(5)
+    for v in range(0, m.n_vertices, 37):
+        assert index.lower_bound(5, v) <= d[v] + 1e-12
+    assert len(index) == 6 and index.fields.shape == (6, m.n_vertices)
+
+
+def test_fast_marching_astar_close_to_full_sweep_and_far_query_visits_few():
+    m = gd.examples.plane_grid(80, 80, jitter=0.2, seed=3)
+    solver = gd.FastMarchingSolver(m)
+    s, t = 0, 80 * 80 - 1
+    full = solver.distance(s)[t]
+    index = gd.LandmarkIndex(m, 8, method="fast_marching")
+    d = solver.distance_between(s, t, heuristic=index)
+    visited = solver.last_visited
+    assert d == pytest.approx(full, rel=0.02)
+    assert visited < 0.2 * m.n_vertices  # a far point-to-point query within 20 % of the vertices
+    d = solver.distance_between(s, t, heuristic="euclidean")
+    assert d == pytest.approx(full, rel=0.02)
+
+
+def test_heuristic_arguments_are_checked():
+    m = gd.examples.plane_grid(5, 5)
+    other = gd.LandmarkIndex(gd.examples.plane_grid(5, 5), 2)
+    with pytest.raises(gd.InputError, match="another mesh"):
+        gd.GraphSolver(m).distance_between(0, 24, heuristic=other)
+    with pytest.raises(gd.InputError, match="heuristic must be"):
+        gd.GraphSolver(m).distance_between(0, 24, heuristic="manhattan")
+    with pytest.raises(gd.InputError, match="n_landmarks"):
+        gd.LandmarkIndex(m, 0)

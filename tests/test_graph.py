@@ -210,6 +210,9 @@ def test_unknown_method_and_bad_mesh():
         gd.GraphSolver("mesh.obj")
 
 
+NO_HEURISTIC = (0, np.zeros((0, 3)), np.zeros(0), 0.0)
+
+
 def test_core_graph_validates_seeds():
     from geodesia import _core
 
@@ -217,14 +220,20 @@ def test_core_graph_validates_seeds():
     g = m.edge_graph
     i32 = lambda x: np.array(x, np.int32)  # noqa: E731
     with pytest.raises(ValueError, match="out of range"):
-        g.dijkstra(i32([99]), np.zeros(1), i32([0]), np.inf, i32([]))
+        g.dijkstra(i32([99]), np.zeros(1), i32([0]), np.inf, i32([]), *NO_HEURISTIC)
     with pytest.raises(ValueError, match="invalid"):
-        g.dijkstra(i32([0]), np.array([np.nan]), i32([0]), np.inf, i32([]))
+        g.dijkstra(i32([0]), np.array([np.nan]), i32([0]), np.inf, i32([]), *NO_HEURISTIC)
     with pytest.raises(ValueError, match="target"):
-        g.dijkstra(i32([0]), np.zeros(1), i32([0]), np.inf, i32([-4]))
+        g.dijkstra(i32([0]), np.zeros(1), i32([0]), np.inf, i32([-4]), *NO_HEURISTIC)
     with pytest.raises(ValueError, match="equal lengths"):
-        g.dijkstra(i32([0, 1]), np.zeros(1), i32([0]), np.inf, i32([]))
+        g.dijkstra(i32([0, 1]), np.zeros(1), i32([0]), np.inf, i32([]), *NO_HEURISTIC)
     with pytest.raises(ValueError, match="edge weights"):
         _core.EdgeGraph(m.connectivity, np.ones(3))
     with pytest.raises(ValueError, match="edge weight"):
         _core.EdgeGraph(m.connectivity, np.full(m.n_edges, -1.0))
+    with pytest.raises(ValueError, match="heuristic"):
+        g.dijkstra(i32([0]), np.zeros(1), i32([0]), np.inf, i32([5]), 1, np.zeros((2, 3)), np.zeros(3), 0.0)
+    with pytest.raises(ValueError, match="heuristic"):
+        g.dijkstra(i32([0]), np.zeros(1), i32([0]), np.inf, i32([5]), 7, np.zeros((0, 3)), np.zeros(0), 0.0)
+    with pytest.raises(ValueError, match="targets"):
+        g.dijkstra(i32([0]), np.zeros(1), i32([0]), np.inf, i32([]), 1, np.asarray(m.vertices), np.zeros(3), 0.0)

@@ -2,7 +2,8 @@
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import examples, linalg, operators
+from . import apps, examples, linalg, operators
+from .apps import LandmarkIndex
 from .distance import FastMarchingSolver, GraphSolver, HeatSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
@@ -18,6 +19,6 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "distance", "LandmarkIndex", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

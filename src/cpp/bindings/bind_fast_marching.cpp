@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "fast_marching.h"
+#include "heuristic_args.h"
 #include "numpy_util.h"
 
 namespace nb = nanobind;
@@ -34,7 +35,9 @@ void bind_fast_marching(nb::module_& m) {
       .def_prop_ro("n_unfolded", &FastMarchingMesh::n_unfolded)
       .def("run",
            [](const FastMarchingMesh& fm, Vector<index_t> seed_vertices, Vector<double> seed_distances,
-              Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets) {
+              Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets,
+              int heuristic, geodesia::bindings::Matrix heuristic_data, geodesia::bindings::Values heuristic_target,
+              double heuristic_slack) {
              const std::size_t k = seed_vertices.shape(0);
              if (seed_distances.shape(0) != k || seed_labels.shape(0) != k)
                throw std::invalid_argument("seed arrays must have equal lengths");
@@ -44,6 +47,10 @@ void bind_fast_marching(nb::module_& m) {
              geodesia::FastMarchingOptions options;
              options.max_distance = max_distance;
              options.targets.assign(targets.data(), targets.data() + targets.shape(0));
+             options.heuristic = geodesia::bindings::make_heuristic(heuristic, fm.mesh().n_vertices, heuristic_data, heuristic_target,
+                                                                   heuristic_slack);
+             if (heuristic != 0 && options.targets.empty())
+               throw std::invalid_argument("a heuristic needs targets");
              geodesia::FastMarchingResult r;
              {
                nb::gil_scoped_release release;
@@ -52,7 +59,7 @@ void bind_fast_marching(nb::module_& m) {
              return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.accepted);
            },
            nb::arg("seed_vertices"), nb::arg("seed_distances"), nb::arg("seed_labels"), nb::arg("max_distance"),
-           nb::arg("targets"));
+           nb::arg("targets"), nb::arg("heuristic"), nb::arg("heuristic_data"), nb::arg("heuristic_target"), nb::arg("heuristic_slack"));
   m.def("fmm_triangle_update", &geodesia::triangle_update, nb::arg("da"), nb::arg("db"), nb::arg("a"), nb::arg("b"),
         nb::arg("cos_c"));
 }

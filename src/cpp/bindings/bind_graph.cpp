@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "graph_distance.h"
+#include "heuristic_args.h"
 #include "numpy_util.h"
 
 namespace nb = nanobind;
@@ -30,7 +31,9 @@ void bind_graph(nb::module_& m) {
       .def_prop_ro("n_vertices", &EdgeGraph::n_vertices)
       .def("dijkstra",
            [](const EdgeGraph& graph, Vector<index_t> seed_vertices, Vector<double> seed_distances,
-              Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets) {
+              Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets,
+              int heuristic, geodesia::bindings::Matrix heuristic_data, geodesia::bindings::Values heuristic_target,
+              double heuristic_slack) {
              const std::size_t k = seed_vertices.shape(0);
              if (seed_distances.shape(0) != k || seed_labels.shape(0) != k)
                throw std::invalid_argument("seed arrays must have equal lengths");
@@ -41,14 +44,19 @@ void bind_graph(nb::module_& m) {
              geodesia::DijkstraOptions options;
              options.max_distance = max_distance;
              options.targets.assign(targets.data(), targets.data() + targets.shape(0));
+             options.heuristic = geodesia::bindings::make_heuristic(heuristic, graph.n_vertices(), heuristic_data, heuristic_target,
+                                                                   heuristic_slack);
+             if (heuristic != 0 && options.targets.empty())
+               throw std::invalid_argument("a heuristic needs targets");
              geodesia::DijkstraResult r;
              {
                nb::gil_scoped_release release;
                r = geodesia::dijkstra(graph, seeds, options);
              }
              return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.predecessor)),
-                                    to_numpy(std::move(r.label)));
+                                    to_numpy(std::move(r.label)), r.settled);
            },
            nb::arg("seed_vertices"), nb::arg("seed_distances"), nb::arg("seed_labels"),
-           nb::arg("max_distance"), nb::arg("targets"));
+           nb::arg("max_distance"), nb::arg("targets"),
+           nb::arg("heuristic"), nb::arg("heuristic_data"), nb::arg("heuristic_target"), nb::arg("heuristic_slack"));
 }

@@ -206,7 +206,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
       r.label[s.vertex] = s.label;
       frozen[s.vertex] = 1;
       state[s.vertex] = 1;
-      heap.push_or_decrease(s.vertex, s.distance);
+      heap.push_or_decrease(s.vertex, s.distance + options.heuristic(s.vertex));
     }
   }
   std::vector<char> is_target;
@@ -219,6 +219,10 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
       is_target[t] = 1;
     }
   }
+
+  const bool guided = options.heuristic.kind != Heuristic::kNone;
+  std::vector<double> bound;  // the heuristic per vertex, computed once when first reached
+  if (guided) bound.assign(n, -1.0);
 
   // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
   // corner, |CB| = a), angle cosine at C, and C's virtual vertex (vertex -1 when none).
@@ -249,7 +253,12 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
       r.distance[c] = best;
       r.label[c] = label;
       state[c] = 1;
-      heap.push_or_decrease(c, best);
+      double key = best;
+      if (guided) {
+        if (bound[c] < 0) bound[c] = options.heuristic(c);
+        key += bound[c];
+      }
+      heap.push_or_decrease(c, key);
     }
   };
 

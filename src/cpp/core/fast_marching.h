@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "heuristic.h"
 #include "mesh_connectivity.h"
 
 namespace geodesia {
@@ -13,8 +14,7 @@ namespace geodesia {
 struct FastMarchingOptions {
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<index_t> targets;  // stop once all are accepted (empty: no early stop)
-  bool unfold_obtuse = true;     // Kimmel–Sethian virtual vertices at obtuse corners
-  int max_unfold_steps = 24;     // cap on the faces crossed per obtuse corner
+  Heuristic heuristic;           // A*: accept by value + lower bound to the (single) target
 };
 
 struct FastMarchingSeed {

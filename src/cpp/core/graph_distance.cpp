@@ -60,7 +60,7 @@ DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>&
     if (s.distance < r.distance[s.vertex] || (s.distance == r.distance[s.vertex] && s.label < label)) {
       r.distance[s.vertex] = s.distance;
       label = s.label;
-      heap.push_or_decrease(s.vertex, s.distance);
+      heap.push_or_decrease(s.vertex, s.distance + options.heuristic(s.vertex));
     }
   }
 
@@ -77,8 +77,13 @@ DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>&
 
   const auto& offsets = graph.offsets();
   const auto& arcs = graph.arcs();
+  const bool guided = options.heuristic.kind != Heuristic::kNone;
+  std::vector<double> bound;  // the heuristic per vertex, computed once when first reached
+  if (guided) bound.assign(n, -1.0);
   while (!heap.empty()) {
-    const auto [d, v] = heap.pop();
+    const index_t v = heap.pop().second;
+    const double d = r.distance[v];
+    ++r.settled;
 #if defined(__GNUC__)
     // The next vertex to settle is usually the new top: fetch its arcs while relaxing v's.
     if (!heap.empty()) __builtin_prefetch(arcs.data() + offsets[heap.top()]);
@@ -90,11 +95,16 @@ DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>&
     for (index_t k = offsets[v]; k < offsets[v + 1]; ++k) {
       const index_t w = arcs[k].to;
       const double nd = d + arcs[k].weight;
-      // Settled vertices never pass this test: weights are >= 0, so their distance is <= d.
+      // Settled vertices never pass this test: weights are >= 0 and the heuristic is consistent.
       if (nd < r.distance[w] && nd <= options.max_distance) {
         r.distance[w] = nd;
         r.predecessor[w] = v;
-        heap.push_or_decrease(w, nd);
+        double key = nd;
+        if (guided) {
+          if (bound[w] < 0) bound[w] = options.heuristic(w);
+          key += bound[w];
+        }
+        heap.push_or_decrease(w, key);
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "heuristic.h"
 #include "mesh_connectivity.h"
 
 namespace geodesia {
@@ -43,12 +44,14 @@ struct DijkstraSeed {
 struct DijkstraOptions {
   double max_distance = std::numeric_limits<double>::infinity();  // stop beyond this distance
   std::vector<index_t> targets;  // stop once all of these are settled (empty: no early stop)
+  Heuristic heuristic;           // A*: order by distance + lower bound to the (single) target
 };
 
 struct DijkstraResult {
   std::vector<double> distance;     // inf where not reached
   std::vector<index_t> predecessor; // -1 at seeds and unreached vertices
   std::vector<index_t> label;       // source label of the nearest seed, -1 where not reached
+  std::int64_t settled = 0;         // vertices settled (visited)
 };
 
 DijkstraResult dijkstra(const EdgeGraph& graph, const std::vector<DijkstraSeed>& seeds,

@@ -49,3 +49,42 @@ def corner_seeds(mesh: TriangleMesh, pts: PointSet) -> tuple[np.ndarray, np.ndar
     seed_d = np.concatenate([np.zeros(int(v.sum())), corner_d.ravel()])
     seed_l = np.concatenate([labels[v], np.repeat(labels[~v], 3)]).astype(np.int32)
     return seed_v, seed_d, seed_l
+
+
+_EMPTY_DATA = np.zeros((0, 3))
+_EMPTY_TARGET = np.zeros(0)
+
+
+def heuristic_args(mesh: TriangleMesh, heuristic: Any, targets: Any, where: str):
+    """(kind, data, target, slack) for the core: no heuristic, "euclidean", or a LandmarkIndex.
+
+    The bound aims at one target point; with a face-point target it is lowered by the largest
+    in-face distance to the corners, so it stays a lower bound for each corner.
+    """
+    from ..apps.landmarks import LandmarkIndex
+
+    if heuristic is None:
+        return 0, _EMPTY_DATA, _EMPTY_TARGET, 0.0
+    if targets is None:
+        raise InputError(f"{where}: a heuristic needs a target")
+    pts = as_points(mesh, targets, where, name="target")
+    if len(pts) != 1:
+        raise InputError(f"{where}: a heuristic needs exactly one target; got {len(pts)}")
+    position = pts.positions(mesh)[0]
+    if pts.is_vertex[0]:
+        anchor, slack = int(pts.vertex[0]), 0.0
+    else:
+        corners = mesh.faces[pts.face[0]]
+        anchor = int(corners[0])
+        slack = float(np.linalg.norm(mesh.vertices[corners] - mesh.vertices[anchor], axis=1).max())
+    if isinstance(heuristic, str) and heuristic == "euclidean":
+        inner = float(np.linalg.norm(mesh.vertices[mesh.faces[pts.face[0]]] - position, axis=1).max()) \
+            if not pts.is_vertex[0] else 0.0
+        return 1, np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(position), inner
+    if isinstance(heuristic, LandmarkIndex):
+        if heuristic.mesh is not mesh:
+            raise InputError(f"{where}: the LandmarkIndex was built for another mesh")
+        values = heuristic.fields[:, anchor]
+        keep = np.isfinite(values)  # landmarks on other components say nothing
+        return 2, np.ascontiguousarray(heuristic.fields[keep]), np.ascontiguousarray(values[keep]), slack
+    raise InputError(f"{where}: heuristic must be None, 'euclidean' or a LandmarkIndex; got {heuristic!r}")

@@ -18,7 +18,8 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
-from ._front import as_target_vertices, check_max_distance, corner_seeds
+from .graph import _value_at
+from ._front import as_target_vertices, check_max_distance, corner_seeds, heuristic_args
 
 __all__ = ["FastMarchingSolver"]
 
@@ -82,10 +83,23 @@ class FastMarchingSolver:
         """
         return self._run(sources, max_distance, targets, "FastMarchingSolver.distance")[0]
 
-    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
+    def distance_between(self, source: Any, target: Any, *, heuristic: Any = None) -> float:
+        """Fast-marching distance from ``source`` to one ``target``, stopping once it is reached.
+
+        ``heuristic``: None, ``"euclidean"`` or a `LandmarkIndex` (``method="fast_marching"``):
+        heuristic propagation (Peyré & Cohen §3.2) accepting by value + lower bound, which visits
+        far fewer vertices (``solver.last_visited``); the value agrees with the full sweep up to
+        the scheme's own error (fewer supports are Computed near the target).
+        """
+        where = "FastMarchingSolver.distance_between"
+        dist = self._run(source, None, target, where, heuristic)[0]
+        return _value_at(self.mesh, dist, target, where)
+
+    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
         pts = as_points(self.mesh, sources, where)
         limit = check_max_distance(max_distance, where)
         target_vertices = as_target_vertices(self.mesh, targets, where)
-        dist, label, visited = self._fm.run(*corner_seeds(self.mesh, pts), limit, target_vertices)
+        guide = heuristic_args(self.mesh, heuristic, targets, where)
+        dist, label, visited = self._fm.run(*corner_seeds(self.mesh, pts), limit, target_vertices, *guide)
         self.last_visited = int(visited)
         return dist, label

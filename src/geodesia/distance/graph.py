@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import as_target_vertices, check_max_distance, corner_seeds
+from ._front import as_target_vertices, check_max_distance, corner_seeds, heuristic_args
 
 __all__ = ["GraphSolver"]
 
@@ -47,6 +47,7 @@ class GraphSolver:
             raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
         self._graph = mesh.edge_graph
+        self.last_visited = 0  # vertices settled by the last query
 
     # -------------------------------------------------------------- queries
     def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
@@ -65,11 +66,25 @@ class GraphSolver:
         """(n_vertices,) graph distance to the nearest source; inf where unreachable."""
         return self._run(sources, max_distance, targets, "GraphSolver.distance")[0]
 
-    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
+    def distance_between(self, source: Any, target: Any, *, heuristic: Any = None) -> float:
+        """Graph distance from ``source`` to one ``target`` (vertex or `SurfacePoint`), stopping early.
+
+        ``heuristic``: None (plain Dijkstra), ``"euclidean"`` or a `LandmarkIndex` built with
+        ``method="graph"``: A* ordering by distance + lower bound, same answer, fewer vertices
+        visited (``solver.last_visited``).
+        """
+        where = "GraphSolver.distance_between"
+        dist = self._run(source, None, target, where, heuristic)[0]
+        return _value_at(self.mesh, dist, target, where)
+
+    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
         pts = as_points(self.mesh, sources, where)
         limit = check_max_distance(max_distance, where)
         target_vertices = as_target_vertices(self.mesh, targets, where)
-        return self._graph.dijkstra(*corner_seeds(self.mesh, pts), limit, target_vertices)
+        guide = heuristic_args(self.mesh, heuristic, targets, where)
+        dist, pred, label, settled = self._graph.dijkstra(*corner_seeds(self.mesh, pts), limit, target_vertices, *guide)
+        self.last_visited = int(settled)
+        return dist, pred, label
 
     def path(self, source: Any, target: Any) -> Path:
         """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""
@@ -82,6 +97,17 @@ class GraphSolver:
         return _backtrack(self.mesh, src, dst, result, where)
 
     # -------------------------------------------------------------- helpers
+def _value_at(mesh: TriangleMesh, dist: np.ndarray, target: Any, where: str) -> float:
+    """A vertex field's value at one target point: the vertex's, or the best corner plus its
+    straight in-face distance (the graph and fast-marching notion of reaching a face point)."""
+    pts = as_points(mesh, target, where, name="target")
+    if pts.is_vertex[0]:
+        return float(dist[pts.vertex[0]])
+    corners = mesh.faces[pts.face[0]]
+    seg = np.linalg.norm(mesh.vertices[corners] - pts.positions(mesh)[0], axis=1)
+    return float(np.min(dist[corners] + seg))
+
+
 def _backtrack(mesh: TriangleMesh, src: PointSet, dst: PointSet, result: PropagationResult, where: str) -> Path:
     src_pos = src.positions(mesh)[0]
     dst_pos = dst.positions(mesh)[0]

@@ -1,0 +1,82 @@
+"""Landmark lower bounds for heuristic (A*) point-to-point queries (Peyré & Cohen §3.2).
+
+For landmarks ℓ_k with distance fields D_k, the triangle inequality gives the admissible bound
+d(x, y) ≥ max_k |D_k(x) − D_k(y)|. Landmarks are spread by farthest point sampling so that some
+landmark lies "behind" any target, which makes the bound tight along the way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..mesh import TriangleMesh
+
+__all__ = ["LandmarkIndex"]
+
+
+class LandmarkIndex:
+    """Precomputed landmark distance fields, reusable across point-to-point queries.
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+    n_landmarks : int
+        Number of landmarks (16 is a good default: memory is ``n_landmarks × n_vertices`` floats).
+    method : {"graph", "fast_marching"}
+        Distance used for the fields. Use the same method as the queries: then the bound is a true
+        lower bound of that method's distance (exactly so for "graph").
+    seed : int
+        The first landmark is drawn at random (from the largest component) with this seed.
+
+    Examples
+    --------
+    >>> import geodesia as gd
+    >>> mesh = gd.examples.plane_grid(40, 40)
+    >>> index = gd.LandmarkIndex(mesh, 8)
+    >>> solver = gd.GraphSolver(mesh)
+    >>> d = solver.distance_between(0, 1599, heuristic=index)
+    >>> bool(solver.last_visited < mesh.n_vertices)
+    True
+    """
+
+    def __init__(self, mesh: TriangleMesh, n_landmarks: int = 16, *, method: str = "graph", seed: int = 0):
+        from ..distance import FastMarchingSolver, GraphSolver
+
+        if not isinstance(mesh, TriangleMesh):
+            raise InputError(f"LandmarkIndex: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        if isinstance(n_landmarks, bool) or not isinstance(n_landmarks, (int, np.integer)) or n_landmarks < 1:
+            raise InputError(f"LandmarkIndex: n_landmarks must be an integer >= 1; got {n_landmarks!r}")
+        solvers = {"graph": GraphSolver, "fast_marching": FastMarchingSolver}
+        if method not in solvers:
+            raise InputError(f"LandmarkIndex: method must be one of {', '.join(solvers)}; got {method!r}")
+        self.mesh = mesh
+        self.method = method
+        solver = solvers[method](mesh)
+        labels = np.asarray(mesh.vertex_components)
+        largest = int(np.argmax(np.bincount(labels[labels >= 0])))
+        candidates = np.flatnonzero(labels == largest)
+        first = int(np.random.default_rng(seed).choice(candidates))
+        landmarks, fields = [first], [solver.distance(first)]
+        nearest = fields[0].copy()
+        for _ in range(int(n_landmarks) - 1):
+            reach = np.where(np.isfinite(nearest), nearest, -1.0)
+            nxt = int(np.argmax(reach))
+            if reach[nxt] <= 0:
+                break  # fewer distinct vertices than landmarks asked for
+            landmarks.append(nxt)
+            fields.append(solver.distance(nxt))
+            nearest = np.minimum(nearest, fields[-1])
+        self.landmarks = np.array(landmarks, dtype=np.int64)
+        self.fields = np.ascontiguousarray(np.stack(fields))  # (k, n)
+        self.landmarks.flags.writeable = False
+        self.fields.flags.writeable = False
+
+    def __len__(self) -> int:
+        return len(self.landmarks)
+
+    def lower_bound(self, u: int, v: int) -> float:
+        """max_k |D_k(u) − D_k(v)| over landmarks reaching both (0 if none)."""
+        a, b = self.fields[:, u], self.fields[:, v]
+        ok = np.isfinite(a) & np.isfinite(b)
+        return float(np.max(np.abs(a[ok] - b[ok]), initial=0.0))
