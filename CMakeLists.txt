@@ -16,6 +16,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/heat_method.cpp
   src/cpp/core/fast_marching.cpp
   src/cpp/core/backtrace.cpp
+  src/cpp/core/virtual_source.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -38,6 +39,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_heat.cpp
   src/cpp/bindings/bind_fast_marching.cpp
   src/cpp/bindings/bind_backtrace.cpp
+  src/cpp/bindings/bind_virtual_source.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

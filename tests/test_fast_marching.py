@@ -262,3 +262,43 @@ def test_heuristic_arguments_are_checked():
         gd.GraphSolver(m).distance_between(0, 24, heuristic="manhattan")
     with pytest.raises(gd.InputError, match="n_landmarks"):
         gd.LandmarkIndex(m, 0)
+
+
+# ---------------------------------------------------------------------- virtual source propagation
+@pytest.mark.parametrize("make", [lambda: gd.examples.plane_grid(21, 21, jitter=0.3), lambda: gd.examples.cylinder(32, 9),
+                                  lambda: gd.examples.cone(32, 8), lambda: gd.examples.plane_with_hole(26),
+                                  lambda: gd.examples.obtuse_plane()])
+def test_virtual_source_is_near_exact_on_developable_meshes(make):
+    m = make()
+    s = 5
+    truth = m.analytic_distance(s)
+    d = gd.distance(m, s, method="virtual_source")
+    graph = gd.distance(m, s, method="graph")
+    assert mean_rel(d, truth) < 0.006 and mean_rel(d, truth) < mean_rel(graph, truth) / 5
+    assert np.all(d >= truth - 1e-9)  # bends only lengthen: an upper bound on flat meshes
+
+
+def test_virtual_source_multi_source_face_points_and_max_distance():
+    m = gd.examples.plane_grid(25, 25)
+    solver = gd.VirtualSourceSolver(m)
+    p = gd.SurfacePoint(100, [0.2, 0.3, 0.5])
+    r = solver.propagate([0, p])
+    truth = np.minimum(m.analytic_distance(0), m.analytic_distance(p))
+    assert mean_rel(r.distance, truth) < 0.002
+    assert (r.nearest_source == np.argmin([m.analytic_distance(0), m.analytic_distance(p)], axis=0)).mean() > 0.98
+    capped = solver.distance(0, max_distance=0.4)
+    full = solver.distance(0)
+    np.testing.assert_array_equal(capped[full <= 0.4], full[full <= 0.4])
+    assert np.all(np.isinf(capped[full > 0.4]))
+    assert solver.last_expansions >= m.n_faces // 10
+
+
+def test_virtual_source_robustness():
+    d = gd.VirtualSourceSolver(fin()).distance(2)
+    assert np.all(np.isfinite(d)) and d[2] == 0
+    d = gd.VirtualSourceSolver(two_components()).distance(0)
+    assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))
+    lonely = gd.TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 3, 3]], [[0, 1, 2]])
+    assert gd.VirtualSourceSolver(lonely).distance(3).tolist() == [np.inf, np.inf, np.inf, 0.0]
+    with pytest.raises(ValueError, match="out of range"):
+        gd.VirtualSourceSolver(lonely)._vm.run(np.array([7], np.int32), np.zeros((1, 3)), np.zeros(1, np.int32), np.inf)

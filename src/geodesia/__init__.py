@@ -4,7 +4,7 @@ from importlib.metadata import PackageNotFoundError, version as _version
 
 from . import apps, examples, linalg, operators
 from .apps import LandmarkIndex
-from .distance import FastMarchingSolver, GraphSolver, HeatSolver, distance
+from .distance import FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
@@ -19,6 +19,6 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "LandmarkIndex", "GraphSolver", "HeatSolver", "FastMarchingSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "distance", "LandmarkIndex", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

@@ -13,11 +13,13 @@ import inspect
 from .fast_marching import FastMarchingSolver
 from .graph import GraphSolver
 from .heat import HeatSolver
+from .virtual_source import VirtualSourceSolver
 
-__all__ = ["distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "SOLVERS"]
+__all__ = ["distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "SOLVERS"]
 
 # method name -> solver class; each later method family registers itself here.
-SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver, "fast_marching": FastMarchingSolver}
+SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver, "fast_marching": FastMarchingSolver,
+                           "virtual_source": VirtualSourceSolver}
 
 
 def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:

@@ -1,0 +1,203 @@
+#include "virtual_source.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "indexed_heap.h"
+#include "require.h"
+
+namespace geodesia {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Probe weights λ of the published method (its supplemental material; fitted once by its
+// authors, used here as constants), indexed by three shape tests of the entered face.
+constexpr double kProbe[8] = {1.0, 0.726, 0.0636, 0.0516, 0.569, 0.0448, 0.0612, 0.718};
+
+struct FaceState {
+  double sigma = kInf;          // distance travelled to the virtual source
+  double delta = kInf;          // estimate at the centroid (the priority)
+  double q[3] = {-1, -1, -1};   // squared distance from the virtual source to each corner
+  bool behind[3] = {false, false, false};  // per side i (corner i -> i+1): the source lies beyond it
+  index_t label = -1;
+};
+
+}  // namespace
+
+VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* edge_lengths, std::int64_t n_lengths)
+    : mesh(m) {
+  GEODESIA_REQUIRE(n_lengths == m.n_edges(), "expected " << m.n_edges() << " edge lengths, got " << n_lengths);
+  for (std::int64_t e = 0; e < n_lengths; ++e) {
+    GEODESIA_REQUIRE(std::isfinite(edge_lengths[e]) && edge_lengths[e] >= 0, "edge " << e << " has length " << edge_lengths[e]);
+    longest_edge = std::max(longest_edge, edge_lengths[e]);
+  }
+  faces.resize(m.n_faces);
+  for (index_t f = 0; f < m.n_faces; ++f) {
+    Face& face = faces[f];
+    for (int i = 0; i < 3; ++i) {
+      face.vertex[i] = m.faces[3 * f + i];
+      face.side[i] = edge_lengths[m.face_edges[3 * f + i]];
+    }
+    for (int i = 0; i < 3; ++i) {
+      const index_t e = m.face_edges[3 * f + i];
+      const index_t count = m.edge_face_offsets[e + 1] - m.edge_face_offsets[e];
+      face.neighbor[i] = count == 1 ? -1 : count == 2 ? 0 : -2;
+      face.apex[i] = face.corner_a[i] = -1;
+      if (count != 2) continue;
+      const index_t g0 = m.edge_faces[m.edge_face_offsets[e]], g1 = m.edge_faces[m.edge_face_offsets[e] + 1];
+      const index_t g = g0 == f ? g1 : g0;
+      face.neighbor[i] = g;
+      for (int j = 0; j < 3; ++j) {
+        const index_t v = m.faces[3 * g + j];
+        if (v == face.vertex[i]) face.corner_a[i] = static_cast<std::int8_t>(j);
+        else if (v != face.vertex[(i + 1) % 3]) face.apex[i] = static_cast<std::int8_t>(j);
+      }
+    }
+  }
+}
+
+VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceSeed>& seeds,
+                                               const VirtualSourceOptions& options) {
+  const MeshConnectivity& m = vm.mesh;
+  GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
+  const index_t nf = m.n_faces;
+  std::vector<FaceState> state(nf);
+  IndexedHeap<index_t> heap(static_cast<std::size_t>(nf));
+
+  // Centroid distance from squared corner distances: |c − S|² = mean q − (ℓ0² + ℓ1² + ℓ2²)/9.
+  auto centroid_distance = [&](index_t f, const double q[3]) {
+    const double* l = vm.faces[f].side;
+    const double v = (q[0] + q[1] + q[2]) / 3 - (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) / 9;
+    return std::sqrt(std::max(v, 0.0));
+  };
+
+  for (const VirtualSourceSeed& s : seeds) {
+    GEODESIA_REQUIRE(s.face >= 0 && s.face < nf, "seed face " << s.face << " is out of range");
+    for (double q : s.sq_dist) GEODESIA_REQUIRE(std::isfinite(q) && q >= 0, "seed distance " << q << " is invalid");
+    FaceState& fs = state[s.face];
+    const double delta = centroid_distance(s.face, s.sq_dist);
+    if (delta < fs.delta) {
+      fs.sigma = 0;
+      fs.delta = delta;
+      for (int i = 0; i < 3; ++i) fs.q[i] = s.sq_dist[i], fs.behind[i] = false;
+      fs.label = s.label;
+      heap.push_or_decrease(s.face, delta);
+    }
+  }
+
+  // Faces are ordered by their centroid estimate: a vertex within max_distance can sit on a face
+  // whose centroid is up to one edge length farther.
+  const double stop = options.max_distance + vm.longest_edge;
+  VirtualSourceResult r;
+  std::vector<index_t> others;  // faces across a non-manifold edge
+  while (!heap.empty()) {
+    const index_t f = heap.pop().second;
+#if defined(__GNUC__)
+    if (!heap.empty()) __builtin_prefetch(vm.faces.data() + heap.top());
+#endif
+    const FaceState from = state[f];
+    if (from.delta > stop) break;
+    ++r.expansions;
+    const VirtualSourceMesh::Face& face = vm.faces[f];
+    for (int i = 0; i < 3; ++i) {  // across side i: A = corner i, B = corner i + 1
+      const double l = face.side[i];
+      const double qa = from.q[i], qb = from.q[(i + 1) % 3];
+      if (!(l > 0) || qa < 0 || qb < 0 || face.neighbor[i] == -1) continue;
+      const index_t va = face.vertex[i], vb = face.vertex[(i + 1) % 3];
+      others.clear();
+      if (face.neighbor[i] >= 0) {
+        others.push_back(face.neighbor[i]);
+      } else {
+        const index_t e = m.face_edges[3 * f + i];
+        for (index_t k = m.edge_face_offsets[e]; k < m.edge_face_offsets[e + 1]; ++k)
+          if (m.edge_faces[k] != f) others.push_back(m.edge_faces[k]);
+      }
+      for (const index_t g : others) {
+        const VirtualSourceMesh::Face& gface = vm.faces[g];
+        int ga = -1, gb = -1, gp = -1;
+        if (face.neighbor[i] >= 0) {
+          ga = face.corner_a[i], gp = face.apex[i], gb = 3 - ga - gp;
+        } else {
+          for (int j = 0; j < 3; ++j) {
+            const index_t v = gface.vertex[j];
+            if (v == va) ga = j; else if (v == vb) gb = j; else gp = j;
+          }
+          if (ga < 0 || gb < 0 || gp < 0) continue;
+        }
+        auto side_between = [&](int x, int y) { return (x + 1) % 3 == y ? gface.side[x] : gface.side[y]; };
+        const double lap = side_between(ga, gp), lbp = side_between(gb, gp);
+        // Frame: A = (0, 0), B = (l, 0), P above the axis; the source S below it.
+        const double px = (l * l + lap * lap - lbp * lbp) / (2 * l);
+        const double py = std::sqrt(std::max(lap * lap - px * px, 0.0));
+        const double sx = (l * l + qa - qb) / (2 * l);
+        const double sy = std::sqrt(std::max(qa - sx * sx, 0.0));  // S = (sx, -sy)
+        const double cx = (l + px) / 3, cy = py / 3;
+        // Does the straight line from S stay visible through A–B, or bend at A or B?
+        int bend = -1;  // -1 keep, 0 at A, 1 at B
+        if (from.behind[i]) {
+          const double via_a = std::sqrt(sx * sx + sy * sy) + std::sqrt(cx * cx + cy * cy);
+          const double via_b = std::sqrt((sx - l) * (sx - l) + sy * sy) + std::sqrt((cx - l) * (cx - l) + cy * cy);
+          bend = via_a <= via_b ? 0 : 1;
+        } else {
+          const double emax = std::max({l, lap, lbp}), emin = std::min({l, lap, lbp});
+          const int index = (emax > 5.14 * l) + 2 * (emax > 4.21 * emin) + 4 * (py < 0.504 * l);
+          const double lambda = kProbe[index];
+          const double bx = (1 - lambda) * px + lambda * cx, by = (1 - lambda) * py + lambda * cy;
+          const double xs = (by + sy) > 0 ? (sx * by + bx * sy) / (by + sy) : sx;
+          if (xs < 0) bend = 0; else if (xs > l) bend = 1;
+        }
+        FaceState next;
+        next.label = from.label;
+        if (bend < 0) {
+          next.sigma = from.sigma;
+          next.q[ga] = qa;
+          next.q[gb] = qb;
+          next.q[gp] = (px - sx) * (px - sx) + (py + sy) * (py + sy);
+          next.delta = from.sigma + std::sqrt((cx - sx) * (cx - sx) + (cy + sy) * (cy + sy));
+          if (!(next.delta < state[g].delta)) continue;
+          // G's other sides: is S strictly beyond the line A–P or B–P (away from G)?
+          auto beyond = [&](double x0, double y0, double x1, double y1, double ox, double oy) {
+            const double cs = (x1 - x0) * (-sy - y0) - (y1 - y0) * (sx - x0);  // S relative to the line
+            const double co = (x1 - x0) * (oy - y0) - (y1 - y0) * (ox - x0);   // G's third corner
+            return cs * co < 0;
+          };
+          const bool beyond_ap = beyond(0, 0, px, py, l, 0), beyond_bp = beyond(l, 0, px, py, 0, 0);
+          for (int j = 0; j < 3; ++j) {
+            const int j1 = (j + 1) % 3;
+            if ((j == ga && j1 == gp) || (j == gp && j1 == ga)) next.behind[j] = beyond_ap;
+            if ((j == gb && j1 == gp) || (j == gp && j1 == gb)) next.behind[j] = beyond_bp;
+          }
+        } else {
+          const double kx = bend == 0 ? 0 : l;
+          next.sigma = from.sigma + std::sqrt((sx - kx) * (sx - kx) + sy * sy);
+          next.q[bend == 0 ? ga : gb] = 0;
+          next.q[bend == 0 ? gb : ga] = l * l;
+          next.q[gp] = (px - kx) * (px - kx) + py * py;
+          next.delta = next.sigma + std::sqrt((cx - kx) * (cx - kx) + cy * cy);
+          if (!(next.delta < state[g].delta)) continue;
+        }
+        state[g] = next;
+        heap.push_or_decrease(g, next.delta);  // a face may improve again after expansion
+      }
+    }
+  }
+
+  r.distance.assign(m.n_vertices, kInf);
+  r.label.assign(m.n_vertices, -1);
+  for (index_t f = 0; f < nf; ++f) {
+    const FaceState& fs = state[f];
+    if (!std::isfinite(fs.sigma)) continue;
+    for (int i = 0; i < 3; ++i) {
+      if (fs.q[i] < 0) continue;
+      const index_t v = vm.faces[f].vertex[i];
+      const double d = fs.sigma + std::sqrt(fs.q[i]);
+      if (d < r.distance[v]) r.distance[v] = d, r.label[v] = fs.label;
+    }
+  }
+  for (index_t v = 0; v < m.n_vertices; ++v)
+    if (r.distance[v] > options.max_distance) r.distance[v] = kInf, r.label[v] = -1;
+  return r;
+}
+
+}  // namespace geodesia
