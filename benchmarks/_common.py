@@ -51,3 +51,12 @@ def mesh_paths(names: list[str] | None) -> list[Path]:
     if names:
         return [Path(n) if Path(n).exists() else MESHES / n for n in names]
     return sorted(p for p in MESHES.glob("*") if p.suffix in (".obj", ".off", ".ply"))
+
+
+def default_source(mesh) -> int:
+    """PEERS.md's rule: the lowest-index vertex of the largest connected component."""
+    import numpy as np
+
+    labels = np.asarray(mesh.vertex_components)
+    largest = int(np.argmax(np.bincount(labels[labels >= 0])))
+    return int(np.flatnonzero(labels == largest)[0])

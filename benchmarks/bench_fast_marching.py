@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import machine, mesh_paths, timed_pair
+from _common import default_source, machine, mesh_paths, timed_pair
 from bench_heat import clean, errors, exact_reference
 
 
@@ -25,12 +25,14 @@ def bench(name, mesh, repeat):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gd.GeodesiaWarning)
         mesh = gd.TriangleMesh(v, f)
-    src = 0
+    src = default_source(mesh)
     fmm = gd.FastMarchingSolver(mesh)
     dij = gd.GraphSolver(mesh)
+    vsp = gd.VirtualSourceSolver(mesh)
     t_fmm, t_dij, d_fmm, d_dij = timed_pair(lambda: fmm.distance(src), lambda: dij.distance(src), 3 * repeat)
+    t_vsp, t_dij2, d_vsp, _ = timed_pair(lambda: vsp.distance(src), lambda: dij.distance(src), 3 * repeat)
     truth = exact_reference(v, f, src)
-    line = [f"{name:20s} {mesh.n_faces:8d}", f"fmm/dijkstra {t_fmm / t_dij:5.2f}"]
+    line = [f"{name:20s} {mesh.n_faces:8d}", f"fmm/dijkstra {t_fmm / t_dij:5.2f}", f"vsp/dijkstra {t_vsp / t_dij2:5.2f}"]
     try:
         import potpourri3d as pp3d
 
@@ -42,10 +44,14 @@ def bench(name, mesh, repeat):
     except Exception as exc:  # noqa: BLE001 - potpourri3d raises on non-manifold meshes
         line.append(f"pp3d: {type(exc).__name__}")
         e_pp = (np.nan, np.nan)
-    e_fmm, e_dij = errors(d_fmm, truth), errors(d_dij, truth)
+    e_fmm, e_dij, e_vsp = errors(d_fmm, truth), errors(d_dij, truth), errors(d_vsp, truth)
     e_heat = errors(gd.HeatSolver(mesh).distance(src), truth)
-    line.append("meanE/maxE fmm {:.2%}/{:.2%} pp3d {:.2%}/{:.2%} dijkstra {:.2%}/{:.2%} heat {:.2%}/{:.2%}".format(
-        *e_fmm, *e_pp, *e_dij, *e_heat))
+    line.append("meanE/maxE fmm {:.2%}/{:.2%} pp3d {:.2%}/{:.2%} vsp {:.2%}/{:.2%} dijkstra {:.2%}/{:.2%} "
+                "heat {:.2%}/{:.2%}".format(*e_fmm, *e_pp, *e_vsp, *e_dij, *e_heat))
+    if truth is not None:
+        far = np.isfinite(truth) & (truth >= 0.05 * np.max(truth[np.isfinite(truth)]))
+        rel = lambda d: float(np.mean(np.abs(d[far] - truth[far]) / truth[far]))  # noqa: E731
+        line.append(f"relF fmm {rel(d_fmm):.2%} vsp {rel(d_vsp):.2%}")
     line.append(f"obtuse unfolded {fmm.n_unfolded}/{fmm.n_obtuse}")
     print("  ".join(line))
     # A far point-to-point query: the farthest reachable vertex, with and without heuristics.

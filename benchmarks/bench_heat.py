@@ -18,7 +18,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import machine, mesh_paths, timed_pair
+from _common import default_source, machine, mesh_paths, timed_pair
 
 
 def exact_reference(v, f, src):
@@ -64,7 +64,7 @@ def bench(name, mesh, repeat, n_batch):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gd.GeodesiaWarning)
         mesh = gd.TriangleMesh(v, f)
-    src = 0
+    src = default_source(mesh)
     rng = np.random.default_rng(0)
     batch = [int(x) for x in rng.integers(0, mesh.n_vertices, n_batch)]
     rows = []

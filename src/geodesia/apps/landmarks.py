@@ -27,7 +27,12 @@ class LandmarkIndex:
         Distance used for the fields. Use the same method as the queries: then the bound is a true
         lower bound of that method's distance (exactly so for "graph").
     seed : int
-        The first landmark is drawn at random (from the largest component) with this seed.
+        The first landmark of each component is drawn at random with this seed.
+
+    Notes
+    -----
+    Landmarks are shared out among components with at least 1 % of the vertices, in proportion to
+    their size (at least one each), so queries on any sizeable component get a bound.
 
     Examples
     --------
@@ -53,20 +58,27 @@ class LandmarkIndex:
         self.mesh = mesh
         self.method = method
         solver = solvers[method](mesh)
+        # Landmarks go to every component holding at least 1 % of the vertices, in proportion to
+        # its size, and are spread inside each by farthest point sampling.
         labels = np.asarray(mesh.vertex_components)
-        largest = int(np.argmax(np.bincount(labels[labels >= 0])))
-        candidates = np.flatnonzero(labels == largest)
-        first = int(np.random.default_rng(seed).choice(candidates))
-        landmarks, fields = [first], [solver.distance(first)]
-        nearest = fields[0].copy()
-        for _ in range(int(n_landmarks) - 1):
-            reach = np.where(np.isfinite(nearest), nearest, -1.0)
-            nxt = int(np.argmax(reach))
-            if reach[nxt] <= 0:
-                break  # fewer distinct vertices than landmarks asked for
-            landmarks.append(nxt)
-            fields.append(solver.distance(nxt))
-            nearest = np.minimum(nearest, fields[-1])
+        sizes = np.bincount(labels[labels >= 0], minlength=mesh.n_components)
+        big = np.flatnonzero(sizes >= 0.01 * sizes.sum())
+        share = np.maximum(1, np.round(n_landmarks * sizes[big] / sizes[big].sum()).astype(int))
+        rng = np.random.default_rng(seed)
+        landmarks, fields = [], []
+        for component, count in zip(big, share):
+            first = int(rng.choice(np.flatnonzero(labels == component)))
+            landmarks.append(first)
+            fields.append(solver.distance(first))
+            nearest = fields[-1].copy()
+            for _ in range(int(count) - 1):
+                reach = np.where(np.isfinite(nearest), nearest, -1.0)
+                nxt = int(np.argmax(reach))
+                if reach[nxt] <= 0:
+                    break  # fewer distinct vertices than landmarks asked for
+                landmarks.append(nxt)
+                fields.append(solver.distance(nxt))
+                nearest = np.minimum(nearest, fields[-1])
         self.landmarks = np.array(landmarks, dtype=np.int64)
         self.fields = np.ascontiguousarray(np.stack(fields))  # (k, n)
         self.landmarks.flags.writeable = False
