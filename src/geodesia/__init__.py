@@ -3,7 +3,8 @@
 from importlib.metadata import PackageNotFoundError, version as _version
 
 from . import apps, examples, linalg, operators
-from .apps import LandmarkIndex
+from .apps import (LandmarkIndex, cut_locus, eccentricity, eccentricity_histogram, farthest_point_sampling,
+                   fuzzy_geodesic, fuzzy_intersection, geodesic_kernel, histogram_distance, retrieve, voronoi)
 from .distance import FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
@@ -19,6 +20,8 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "LandmarkIndex", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "distance", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
+    "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
+    "geodesic_kernel", "cut_locus", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

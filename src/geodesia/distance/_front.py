@@ -88,3 +88,17 @@ def heuristic_args(mesh: TriangleMesh, heuristic: Any, targets: Any, where: str)
         keep = np.isfinite(values)  # landmarks on other components say nothing
         return 2, np.ascontiguousarray(heuristic.fields[keep]), np.ascontiguousarray(values[keep]), slack
     raise InputError(f"{where}: heuristic must be None, 'euclidean' or a LandmarkIndex; got {heuristic!r}")
+
+
+def check_edge_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.ndarray:
+    """The mesh's edge lengths, or a validated override (another metric on the same connectivity)."""
+    if edge_lengths is None:
+        return np.ascontiguousarray(mesh.edge_lengths)
+    lengths = np.ascontiguousarray(edge_lengths, dtype=np.float64)
+    if lengths.shape != (mesh.n_edges,):
+        raise InputError(f"{where}: edge_lengths must have shape ({mesh.n_edges},); got {lengths.shape}")
+    bad = ~np.isfinite(lengths) | (lengths < 0)
+    if bad.any():
+        e = int(np.argmax(bad))
+        raise InputError(f"{where}: edge_lengths[{e}]={lengths[e]} must be finite and >= 0")
+    return lengths

@@ -19,7 +19,7 @@ from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
 from .graph import _value_at
-from ._front import as_target_vertices, check_max_distance, corner_seeds, heuristic_args
+from ._front import as_target_vertices, check_edge_lengths, check_max_distance, corner_seeds, heuristic_args
 
 __all__ = ["FastMarchingSolver"]
 
@@ -36,6 +36,9 @@ class FastMarchingSolver:
         with causality tests (consistent but Dijkstra-like on obtuse triangles).
     max_unfold_steps : int
         Faces crossed at most per obtuse corner while unfolding.
+    edge_lengths : (n_edges,) array, optional
+        Another metric on the same connectivity (intrinsic lengths; must satisfy the triangle
+        inequality per face); default the mesh's edge lengths.
 
     Notes
     -----
@@ -54,15 +57,16 @@ class FastMarchingSolver:
     True
     """
 
-    def __init__(self, mesh: TriangleMesh, *, unfold_obtuse: bool = True, max_unfold_steps: int = 24):
+    def __init__(self, mesh: TriangleMesh, *, unfold_obtuse: bool = True, max_unfold_steps: int = 24,
+                 edge_lengths: Any = None):
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"FastMarchingSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         steps_ok = isinstance(max_unfold_steps, (int, np.integer)) and not isinstance(max_unfold_steps, bool)
         if not steps_ok or not 0 <= max_unfold_steps <= 1000:
             raise InputError(f"FastMarchingSolver: max_unfold_steps must be an integer in [0, 1000]; got {max_unfold_steps!r}")
         self.mesh = mesh
-        self._fm = _core.FastMarchingMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths),
-                                          bool(unfold_obtuse), int(max_unfold_steps))
+        lengths = check_edge_lengths(mesh, edge_lengths, "FastMarchingSolver")
+        self._fm = _core.FastMarchingMesh(mesh.connectivity, lengths, bool(unfold_obtuse), int(max_unfold_steps))
         self.n_obtuse = int(self._fm.n_obtuse)
         self.n_unfolded = int(self._fm.n_unfolded)
         self.last_visited = 0

@@ -12,11 +12,12 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
 from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import as_target_vertices, check_max_distance, corner_seeds, heuristic_args
+from ._front import as_target_vertices, check_edge_lengths, check_max_distance, corner_seeds, heuristic_args
 
 __all__ = ["GraphSolver"]
 
@@ -27,6 +28,9 @@ class GraphSolver:
     ----------
     mesh : TriangleMesh
         Any mesh (non-manifold, several components and unreferenced vertices are fine).
+    edge_lengths : (n_edges,) array, optional
+        Another metric on the same connectivity (e.g. lengths scaled by a cost W); default the
+        mesh's Euclidean edge lengths.
 
     Notes
     -----
@@ -42,11 +46,14 @@ class GraphSolver:
     1.4142135623730951
     """
 
-    def __init__(self, mesh: TriangleMesh):
+    def __init__(self, mesh: TriangleMesh, *, edge_lengths: Any = None):
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
-        self._graph = mesh.edge_graph
+        if edge_lengths is None:
+            self._graph = mesh.edge_graph
+        else:
+            self._graph = _core.EdgeGraph(mesh.connectivity, check_edge_lengths(mesh, edge_lengths, "GraphSolver"))
         self.last_visited = 0  # vertices settled by the last query
 
     # -------------------------------------------------------------- queries

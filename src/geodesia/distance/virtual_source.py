@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
-from ._front import check_max_distance
+from ._front import check_edge_lengths, check_max_distance
 
 __all__ = ["VirtualSourceSolver"]
 
@@ -31,6 +31,8 @@ class VirtualSourceSolver:
     ----------
     mesh : TriangleMesh
         Any mesh; boundary edges stop the front, non-manifold edges pass it to every other face.
+    edge_lengths : (n_edges,) array, optional
+        Another metric on the same connectivity; default the mesh's edge lengths.
 
     Notes
     -----
@@ -47,11 +49,12 @@ class VirtualSourceSolver:
     True
     """
 
-    def __init__(self, mesh: TriangleMesh):
+    def __init__(self, mesh: TriangleMesh, *, edge_lengths: Any = None):
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"VirtualSourceSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
-        self._vm = _core.VirtualSourceMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
+        lengths = check_edge_lengths(mesh, edge_lengths, "VirtualSourceSolver")
+        self._vm = _core.VirtualSourceMesh(mesh.connectivity, lengths)
         self.last_expansions = 0
 
     def propagate(self, sources: Any, *, max_distance: float | None = None) -> PropagationResult:
