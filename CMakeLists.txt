@@ -17,6 +17,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/fast_marching.cpp
   src/cpp/core/backtrace.cpp
   src/cpp/core/virtual_source.cpp
+  src/cpp/core/exact_geodesics.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -40,6 +41,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_fast_marching.cpp
   src/cpp/bindings/bind_backtrace.cpp
   src/cpp/bindings/bind_virtual_source.cpp
+  src/cpp/bindings/bind_exact.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

@@ -5,7 +5,7 @@ from importlib.metadata import PackageNotFoundError, version as _version
 from . import apps, examples, linalg, operators
 from .apps import (LandmarkIndex, cut_locus, eccentricity, eccentricity_histogram, farthest_point_sampling,
                    fuzzy_geodesic, fuzzy_intersection, geodesic_kernel, histogram_distance, retrieve, voronoi)
-from .distance import FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
+from .distance import ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
@@ -22,6 +22,6 @@ __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
     "distance", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
-    "geodesic_kernel", "cut_locus", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

@@ -111,24 +111,33 @@ def plane_grid(nx: int = 21, ny: int = 21, *, width: float = 1.0, height: float 
 
 
 def obtuse_plane(nx: int = 41, ny: int = 60, *, dx: float = 1.0, dy: float = 0.1) -> ExampleMesh:
-    """A flat lattice of long obtuse triangles: rows ``dy`` apart, alternate rows shifted by dx/2.
+    """The rectangle [0, (nx − 1)·dx] × [0, (ny − 1)·dy] as a lattice of long obtuse triangles.
 
-    With dy ≪ dx every triangle has one angle near 180° (about 162° at the default), the case
-    where a plain Fast Marching update degrades to Dijkstra. Exact geodesic distance: Euclidean.
+    Rows lie dy apart and odd rows are shifted by dx/2 (with extra vertices at both ends, so the
+    boundary is straight and the domain convex). With dy ≪ dx every interior triangle has one
+    angle near 180° (about 162° at the default), the case where a plain Fast Marching update
+    degrades to Dijkstra. Exact geodesic distance: Euclidean.
     """
     nx, ny = _check_count(nx, 2, "nx"), _check_count(ny, 2, "ny")
-    j, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
-    xy = np.stack([(i * dx + (j % 2) * dx / 2).ravel(), (j * dy).ravel()], 1)
-    jj, ii = np.meshgrid(np.arange(ny - 1), np.arange(nx - 1), indexing="ij")
-    jj, ii = jj.ravel(), ii.ravel()
-    a, b = jj * nx + ii, jj * nx + ii + 1  # lower row
-    c, d = (jj + 1) * nx + ii, (jj + 1) * nx + ii + 1  # upper row
-    even = jj % 2 == 0
-    first = np.where(even[:, None], np.stack([a, b, c], 1), np.stack([a, d, c], 1))
-    second = np.where(even[:, None], np.stack([b, d, c], 1), np.stack([a, b, d], 1))
+    width = (nx - 1) * dx
+    rows, xy = [], []
+    for j in range(ny):
+        xs = np.arange(nx) * dx if j % 2 == 0 else np.concatenate([[0.0], (np.arange(nx - 1) + 0.5) * dx, [width]])
+        rows.append(np.arange(len(xs)) + len(xy))
+        xy.extend((x, j * dy) for x in xs)
+    xy = np.array(xy)
+    faces = []
+    for below, above in zip(rows[:-1], rows[1:]):  # zip the two rows together left to right
+        i = k = 0
+        while i < len(below) - 1 or k < len(above) - 1:
+            if k == len(above) - 1 or (i < len(below) - 1 and xy[below[i + 1], 0] <= xy[above[k + 1], 0]):
+                faces.append((below[i], below[i + 1], above[k]))
+                i += 1
+            else:
+                faces.append((below[i], above[k + 1], above[k]))
+                k += 1
     vertices = np.hstack([xy, np.zeros((len(xy), 1))])
-    return ExampleMesh(vertices, np.concatenate([first, second]), name="obtuse_plane", coords=xy,
-                       oracle=_euclidean_oracle)
+    return ExampleMesh(vertices, np.array(faces), name="obtuse_plane", coords=xy, oracle=_euclidean_oracle)
 
 
 # ---------------------------------------------------------------------- plane with a hole

@@ -10,6 +10,7 @@ void bind_heat(nb::module_& m);
 void bind_fast_marching(nb::module_& m);
 void bind_backtrace(nb::module_& m);
 void bind_virtual_source(nb::module_& m);
+void bind_exact(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -20,4 +21,5 @@ NB_MODULE(_core, m) {
   bind_fast_marching(m);
   bind_backtrace(m);
   bind_virtual_source(m);
+  bind_exact(m);
 }

@@ -10,16 +10,17 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 import inspect
 
+from .exact import ExactSolver
 from .fast_marching import FastMarchingSolver
 from .graph import GraphSolver
 from .heat import HeatSolver
 from .virtual_source import VirtualSourceSolver
 
-__all__ = ["distance", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "SOLVERS"]
+__all__ = ["distance", "ExactSolver", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "SOLVERS"]
 
 # method name -> solver class; each later method family registers itself here.
 SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver, "fast_marching": FastMarchingSolver,
-                           "virtual_source": VirtualSourceSolver}
+                           "virtual_source": VirtualSourceSolver, "exact": ExactSolver}
 
 
 def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:

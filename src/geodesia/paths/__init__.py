@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..distance.exact import ExactSolver
 from ..distance.fast_marching import FastMarchingSolver
 from ..distance.graph import GraphSolver
 from ..distance.heat import HeatSolver
@@ -29,6 +30,7 @@ PATH_METHODS = {
     "graph": lambda mesh, source, target: GraphSolver(mesh).path(source, target),
     "fast_marching": _traced(FastMarchingSolver),
     "heat": _traced(HeatSolver),
+    "exact": _traced(ExactSolver),  # descent of the exact field: not yet the exact polyline
 }
 
 
@@ -36,8 +38,9 @@ def geodesic_path(mesh: TriangleMesh, source: Any, target: Any, method: str = "g
     """A shortest path from ``source`` to ``target`` (vertex indices or `SurfacePoint`s).
 
     ``method="graph"``: the shortest edge path (Dijkstra), an upper bound of the geodesic.
-    ``"fast_marching"`` / ``"heat"``: the distance field from ``source`` back-traced from
-    ``target`` (`backtrace_path`), crossing faces.
+    ``"fast_marching"`` / ``"heat"`` / ``"exact"``: the distance field from ``source``
+    back-traced from ``target`` (`backtrace_path`), crossing faces (for "exact", the descent of
+    the exact vertex field: its length is within the interpolation error of the exact distance).
     """
     if not isinstance(mesh, TriangleMesh):
         raise InputError(f"geodesic_path: mesh must be a TriangleMesh; got {type(mesh).__name__}")

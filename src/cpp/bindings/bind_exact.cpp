@@ -1,0 +1,54 @@
+// Bindings for exact geodesics: convert, release the GIL, call; no logic.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+
+#include "exact_geodesics.h"
+#include "numpy_util.h"
+
+namespace nb = nanobind;
+using geodesia::index_t;
+using geodesia::bindings::to_numpy;
+
+template <class T, int D>
+using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
+
+void bind_exact(nb::module_& m) {
+  nb::class_<geodesia::ExactGeodesicMesh>(m, "ExactGeodesicMesh")
+      .def("__init__",
+           [](geodesia::ExactGeodesicMesh* self, const geodesia::MeshConnectivity& mesh, Array<double, 1> lengths) {
+             const double* data = lengths.data();
+             const auto n = static_cast<std::int64_t>(lengths.shape(0));
+             nb::gil_scoped_release release;
+             new (self) geodesia::ExactGeodesicMesh(mesh, data, n);
+           },
+           nb::arg("mesh"), nb::arg("edge_lengths"), nb::keep_alive<1, 2>())
+      .def("run",
+           [](const geodesia::ExactGeodesicMesh& em, Array<index_t, 1> faces, Array<double, 2> bary,
+              Array<index_t, 1> labels, double max_distance, Array<index_t, 1> targets, std::int64_t max_windows) {
+             const std::size_t k = faces.shape(0);
+             if (bary.shape(0) != k || (k && bary.shape(1) != 3) || labels.shape(0) != k)
+               throw std::invalid_argument("source faces (k,), barycentric (k, 3) and labels (k,) disagree");
+             if (std::isnan(max_distance)) throw std::invalid_argument("max_distance is NaN");
+             std::vector<geodesia::ExactSource> sources(k);
+             for (std::size_t i = 0; i < k; ++i)
+               sources[i] = {faces(i), {bary(i, 0), bary(i, 1), bary(i, 2)}, labels(i)};
+             geodesia::ExactOptions options;
+             options.max_distance = max_distance;
+             options.targets.assign(targets.data(), targets.data() + targets.shape(0));
+             options.max_windows = max_windows;
+             geodesia::ExactResult r;
+             {
+               nb::gil_scoped_release release;
+               r = geodesia::exact_geodesics(em, sources, options);
+             }
+             return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.windows,
+                                    r.max_queue);
+           },
+           nb::arg("faces"), nb::arg("bary"), nb::arg("labels"), nb::arg("max_distance"), nb::arg("targets"),
+           nb::arg("max_windows"));
+}

@@ -1,0 +1,427 @@
+#include "exact_geodesics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <stdexcept>
+
+#include "require.h"
+
+namespace geodesia {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTwoPi = 6.283185307179586;
+
+struct Vec2 {
+  double x, y;
+};
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
+
+// A window on half-edge h: the interval [b0, b1] of its edge (A at 0, B at length) lit by the
+// (pseudo-)source s (sy ≤ 0, on the far side from the face it enters) at distance sigma.
+struct Window {
+  index_t half_edge;
+  double b0, b1;
+  Vec2 s;
+  double sigma;
+  index_t label;
+};
+
+inline double window_min(const Window& w) {
+  const double x = std::min(std::max(w.s.x, w.b0), w.b1);
+  return w.sigma + norm(Vec2{x, 0} - w.s);
+}
+
+// Where the line from s through (x, 0) meets the segment P -> Q (parameter along it), or NaN.
+inline double ray_hit(Vec2 s, double x, Vec2 p, Vec2 q) {
+  const Vec2 d{x - s.x, -s.y}, e = q - p;
+  const double den = cross(d, e);
+  if (std::abs(den) < 1e-300) return std::nan("");
+  return cross(p - s, d) / den;  // p + t e on the ray: cross(p + t e − s, d) = 0
+}
+
+}  // namespace
+
+ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* edge_lengths, std::int64_t n_lengths)
+    : mesh(m) {
+  GEODESIA_REQUIRE(n_lengths == m.n_edges(), "expected " << m.n_edges() << " edge lengths, got " << n_lengths);
+  GEODESIA_REQUIRE(m.nonmanifold_edges.empty(),
+                   "exact geodesics need an edge-manifold mesh; edge " << m.nonmanifold_edges.front() << " has "
+                                                                         << (m.edge_face_offsets[m.nonmanifold_edges.front() + 1] -
+                                                                             m.edge_face_offsets[m.nonmanifold_edges.front()])
+                                                                         << " faces");
+  GEODESIA_REQUIRE(m.inconsistent_edges.empty(), "exact geodesics need consistently oriented faces; edge "
+                                                     << (m.inconsistent_edges.empty() ? -1 : m.inconsistent_edges.front())
+                                                     << " is not");
+  double total = 0;
+  for (std::int64_t e = 0; e < n_lengths; ++e) {
+    GEODESIA_REQUIRE(std::isfinite(edge_lengths[e]) && edge_lengths[e] > 0, "edge " << e << " has length " << edge_lengths[e]);
+    total += edge_lengths[e];
+  }
+  scale = n_lengths ? total / n_lengths : 1;
+  const index_t nf = m.n_faces;
+  half_edges.resize(3 * static_cast<std::size_t>(nf));
+  std::vector<index_t> first(m.n_edges(), -1);
+  for (index_t f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const index_t h = 3 * f + i;
+      const double l = edge_lengths[m.face_edges[h]];
+      const double lac = edge_lengths[m.face_edges[3 * f + (i + 2) % 3]];
+      const double lbc = edge_lengths[m.face_edges[3 * f + (i + 1) % 3]];
+      const double cx = (l * l + lac * lac - lbc * lbc) / (2 * l);
+      const double cy2 = lac * lac - cx * cx;
+      GEODESIA_REQUIRE(cy2 > 1e-24 * l * l, "face " << f << " is degenerate (zero area)");
+      half_edges[h] = {-1, l, cx, std::sqrt(cy2)};
+      const index_t e = m.face_edges[h];
+      if (first[e] < 0) {
+        first[e] = h;
+      } else {
+        half_edges[h].twin = first[e];
+        half_edges[first[e]].twin = h;
+      }
+    }
+  // Pseudo-sources: boundary vertices and saddles (angle sum above 2π).
+  std::vector<double> theta(m.n_vertices, 0.0);
+  for (index_t f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const HalfEdge& h = half_edges[3 * f + i];  // the angle at corner i, between AB and AC
+      theta[m.faces[3 * f + i]] += std::atan2(h.cy, h.cx);
+    }
+  total_angle = theta;
+  corner_angle.resize(3 * static_cast<std::size_t>(nf));
+  for (index_t h = 0; h < 3 * nf; ++h) corner_angle[h] = std::atan2(half_edges[h].cy, half_edges[h].cx);
+  // Fans: walk counter-clockwise around each vertex across the edge (v, C) of face (v, B, C).
+  fan_offsets.assign(static_cast<std::size_t>(m.n_vertices) + 1, 0);
+  single_fan.assign(m.n_vertices, 1);
+  fan_faces.reserve(m.vertex_faces.size());
+  for (index_t v = 0; v < m.n_vertices; ++v) {
+    const index_t begin = m.vertex_face_offsets[v], end = m.vertex_face_offsets[v + 1];
+    auto corner = [&](index_t f) { int c = 0; while (m.faces[3 * f + c] != v) ++c; return c; };
+    index_t start = begin < end ? m.vertex_faces[begin] : -1;
+    // A boundary vertex starts at the face whose clockwise neighbour (across (v, B)) is missing.
+    for (index_t k = begin; k < end; ++k) {
+      const index_t f = m.vertex_faces[k];
+      if (half_edges[3 * f + corner(f)].twin < 0) { start = f; break; }
+    }
+    double angle = 0;
+    index_t f = start;
+    index_t count = 0;
+    while (f >= 0 && count < end - begin) {
+      const int c = corner(f);
+      fan_faces.push_back(f);
+      fan_start.push_back(angle);
+      angle += corner_angle[3 * f + c];
+      ++count;
+      const index_t t = half_edges[3 * f + (c + 2) % 3].twin;  // across (C, v)
+      f = t < 0 ? -1 : t / 3;
+      if (f == start) break;
+    }
+    if (count != end - begin) single_fan[v] = 0;  // a bow-tie: several fans
+    fan_offsets[v + 1] = static_cast<index_t>(fan_faces.size());
+  }
+  pseudo_source.assign(m.n_vertices, 0);
+  // Flat vertices (Θ = 2π) are not pseudo-sources: straight paths through them are limits of
+  // window rays on both sides, and emitting fans there multiplies the windows tenfold.
+  for (index_t v = 0; v < m.n_vertices; ++v) pseudo_source[v] = theta[v] > kTwoPi + 1e-6;
+  for (index_t e : m.boundary_edges) {
+    pseudo_source[m.edges[2 * e]] = 1;
+    pseudo_source[m.edges[2 * e + 1]] = 1;
+  }
+}
+
+ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
+                            const ExactOptions& options) {
+  const MeshConnectivity& m = em.mesh;
+  const index_t n = m.n_vertices, nf = m.n_faces;
+  GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
+  const double R = options.max_distance;
+  const double tol = 1e-10;  // relative to the local edge length
+  const std::int64_t max_windows = options.max_windows > 0 ? options.max_windows : 400 * std::int64_t(std::max<index_t>(nf, 1));
+
+  ExactResult r;
+  r.distance.assign(n, kInf);
+  r.label.assign(n, -1);
+  std::vector<double>& d = r.distance;
+
+  // Per half-edge (face entered through that edge): the best direct distance to the face's apex
+  // among windows on it, and where that path crossed the edge ("one angle" rule).
+  std::vector<double> apex_best(em.half_edges.size(), kInf), apex_point(em.half_edges.size(), 0.0);
+
+  std::vector<Window> pool;
+  pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
+  using Entry = std::pair<double, std::int64_t>;  // (key, id): windows id >= 0, vertex events ~v
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  std::vector<std::int64_t> free_ids;
+
+  auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
+  // Where each vertex's best path came from: a face and the direction back along the path, as an
+  // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
+  std::vector<index_t> in_face(n, -1);
+  std::vector<double> in_angle(n, 0.0);
+  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0) {
+    if (value < d[v] && value <= R) {
+      d[v] = value;
+      r.label[v] = label;
+      in_face[v] = face;
+      in_angle[v] = angle;
+      if (em.pseudo_source[v]) queue.emplace(value, ~static_cast<std::int64_t>(v));
+    }
+  };
+  // The angle of point q (in the frame of half-edge h) seen from corner k of h's face, in the
+  // frame of the half-edge leaving that corner (corner at 0, next corner on +x).
+  auto angle_from = [&](index_t h, int k, Vec2 q) {
+    const ExactGeodesicMesh::HalfEdge& he = em.half_edges[h];
+    const Vec2 pts[3] = {{0, 0}, {he.length, 0}, {he.cx, he.cy}};
+    const Vec2 o = pts[k], nxt = pts[(k + 1) % 3];
+    const Vec2 u = (1.0 / norm(nxt - o)) * (nxt - o);
+    const Vec2 rel = q - o;
+    return std::atan2(cross(u, rel), dot(rel, u));
+  };
+  // Drops a window dominated at its ends by paths through the edge's endpoints (vertex filter).
+  auto dominated = [&](const Window& w) {
+    const index_t va = vertex_of(w.half_edge, 0), vb = vertex_of(w.half_edge, 1);
+    const double l = em.half_edges[w.half_edge].length;
+    const double da = w.sigma + norm(Vec2{w.b1, 0} - w.s), db = w.sigma + norm(Vec2{w.b0, 0} - w.s);
+    const double margin = tol * em.scale;
+    return da > d[va] + w.b1 + margin || db > d[vb] + (l - w.b0) + margin;
+  };
+  auto push_window = [&](const Window& w) {
+    if (!(w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length)) return;
+    const double key = window_min(w);
+    if (key > R || dominated(w)) return;
+    std::int64_t id;
+    if (!free_ids.empty()) {
+      id = free_ids.back();
+      free_ids.pop_back();
+      pool[id] = w;
+    } else {
+      id = static_cast<std::int64_t>(pool.size());
+      pool.push_back(w);
+    }
+    queue.emplace(key, id);
+    r.max_queue = std::max<std::int64_t>(r.max_queue, static_cast<std::int64_t>(queue.size()));
+  };
+  // Windows leaving a point source at position p of face f (given in f's half-edge frames) into
+  // the three neighbouring faces, with the source unfolded into each neighbour's frame.
+  auto emit_from_point = [&](index_t f, int corner_or_minus1, const double bary[3], double sigma, index_t label) {
+    // Position of the point in the frame of half-edge 3f + i: corners A = 0, B = (l, 0), C = (cx, cy).
+    for (int i = 0; i < 3; ++i) {
+      const index_t h = 3 * f + i;
+      if (corner_or_minus1 == (i + 2) % 3 || corner_or_minus1 < 0) {
+        const ExactGeodesicMesh::HalfEdge& he = em.half_edges[h];
+        if (he.twin < 0) continue;
+        // The point in this half-edge's frame, then mirrored into the twin's frame (the twin runs
+        // B -> A with the neighbour at y > 0, so our face is at y < 0 there).
+        const Vec2 p = bary[i] * Vec2{0, 0} + bary[(i + 1) % 3] * Vec2{he.length, 0} + bary[(i + 2) % 3] * Vec2{he.cx, he.cy};
+        const Vec2 s{he.length - p.x, -p.y};
+        push_window({he.twin, 0.0, em.half_edges[he.twin].length, s, sigma, label});
+      }
+    }
+  };
+
+  // The windows of pseudo-source v: into the faces around it, but only over the directions its
+  // incoming path cannot reach straight (at least π away on both sides: the shadow), unless the
+  // incoming direction is unknown (sources) or v joins several fans.
+  auto emit_fan_face = [&](index_t f, int c, double beta0, double beta1) {
+    const index_t hb = 3 * f + (c + 1) % 3;  // the edge opposite v: B -> C
+    const ExactGeodesicMesh::HalfEdge& opp = em.half_edges[hb];
+    if (opp.twin < 0) return;
+    const ExactGeodesicMesh::HalfEdge& vb = em.half_edges[3 * f + c];  // frame: v = 0, B on +x
+    const double theta = em.corner_angle[3 * f + c];
+    beta0 = std::max(0.0, beta0 - 1e-9), beta1 = std::min(theta, beta1 + 1e-9);
+    if (!(beta1 > beta0)) return;
+    const Vec2 Bp{vb.length, 0}, Cp{vb.cx, vb.cy};
+    // Where the ray at angle β from v meets B -> C (parameter t), then x in the twin's frame (C -> B).
+    auto hit = [&](double beta) {
+      const Vec2 dir{std::cos(beta), std::sin(beta)}, e = Cp - Bp;
+      const double den = cross(dir, e);  // B + t e on the ray: cross(B + t e, dir) = 0
+      double tt = std::abs(den) < 1e-300 ? 0.0 : cross(Bp, dir) / den;
+      tt = std::min(std::max(tt, 0.0), 1.0);
+      return (1 - tt) * opp.length;
+    };
+    const double x0 = hit(beta1), x1 = hit(beta0);
+    // v in the twin's frame: the opposite half-edge B -> C has v as its apex at (cx, cy); the
+    // twin runs C -> B with our face below.
+    const Vec2 s{opp.length - opp.cx, -opp.cy};
+    push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[em.mesh.faces[3 * f + c]], r.label[em.mesh.faces[3 * f + c]]});
+  };
+  auto emit_fan = [&](index_t v) {
+    const index_t begin = em.fan_offsets[v], end = em.fan_offsets[v + 1];
+    double alpha = 0;
+    bool known = in_face[v] >= 0 && em.single_fan[v];
+    if (known) {
+      known = false;
+      for (index_t k = begin; k < end; ++k)
+        if (em.fan_faces[k] == in_face[v]) { alpha = em.fan_start[k] + in_angle[v]; known = true; break; }
+    }
+    const double total = em.total_angle[v];
+    const bool boundary = end > begin && em.half_edges[3 * em.fan_faces[begin] + [&] {
+      int c = 0; while (m.faces[3 * em.fan_faces[begin] + c] != v) ++c; return c; }()].twin < 0;
+    for (index_t k = begin; k < end; ++k) {
+      const index_t f = em.fan_faces[k];
+      int c = 0;
+      while (m.faces[3 * f + c] != v) ++c;
+      const double lo = em.fan_start[k], hi = lo + em.corner_angle[3 * f + c];
+      if (!known) {
+        emit_fan_face(f, c, 0, hi - lo);
+        continue;
+      }
+      // Shadow intervals in fan angles: closed fans [α + π, α + Θ − π] (mod Θ); open fans
+      // [α + π, Θ] and [0, α − π].
+      double ranges[3][2];
+      int nr = 0;
+      if (boundary) {
+        ranges[nr][0] = alpha + M_PI, ranges[nr][1] = total, ++nr;
+        ranges[nr][0] = 0, ranges[nr][1] = alpha - M_PI, ++nr;
+      } else {
+        // The incoming direction is known up to the angle excess δ = Θ − 2π (measured through
+        // the faces on one side or the other of the saddle), so the shadow is widened by δ.
+        const double excess = std::max(total - 2 * M_PI, 0.0);
+        for (int wrap = -1; wrap <= 1; ++wrap) {
+          ranges[nr][0] = alpha + M_PI - excess + wrap * total;
+          ranges[nr][1] = alpha + total - M_PI + excess + wrap * total;
+          ++nr;
+        }
+      }
+      for (int q = 0; q < nr; ++q) {
+        const double a0 = std::max(lo, ranges[q][0]), a1 = std::min(hi, ranges[q][1]);
+        if (a1 > a0 - 1e-9) emit_fan_face(f, c, a0 - lo, a1 - lo);
+      }
+    }
+  };
+
+  // Seeds: exact distances at the source faces' corners, then windows.
+  for (const ExactSource& s : sources) {
+    GEODESIA_REQUIRE(s.face >= 0 && s.face < nf, "source face " << s.face << " is out of range");
+    int corner = -1;
+    for (int i = 0; i < 3; ++i) {
+      GEODESIA_REQUIRE(std::isfinite(s.bary[i]) && s.bary[i] >= -1e-12, "source barycentric is invalid");
+      if (s.bary[i] > 1 - 1e-12) corner = i;
+    }
+    if (corner >= 0) {
+      relax(m.faces[3 * s.face + corner], 0.0, s.label);  // a vertex: its fan is emitted as a pseudo-source
+      const index_t v = m.faces[3 * s.face + corner];
+      if (!em.pseudo_source[v]) queue.emplace(0.0, ~static_cast<std::int64_t>(v));
+    } else {
+      const ExactGeodesicMesh::HalfEdge& he = em.half_edges[3 * s.face];
+      const Vec2 p = s.bary[1] * Vec2{he.length, 0} + s.bary[2] * Vec2{he.cx, he.cy};
+      const Vec2 corners[3] = {{0, 0}, {he.length, 0}, {he.cx, he.cy}};
+      for (int i = 0; i < 3; ++i) relax(m.faces[3 * s.face + i], norm(corners[i] - p), s.label);
+      emit_from_point(s.face, -1, s.bary, 0.0, s.label);
+    }
+  }
+
+  std::vector<char> is_target;
+  std::size_t n_targets = 0;
+  if (!options.targets.empty()) {
+    is_target.assign(n, 0);
+    for (index_t t : options.targets) {
+      GEODESIA_REQUIRE(t >= 0 && t < n, "target " << t << " is out of range");
+      n_targets += !is_target[t];
+      is_target[t] = 1;
+    }
+  }
+  std::vector<double> fan_distance(n, kInf);  // the distance each pseudo-source fan was emitted at
+  std::uint64_t pops = 0;
+
+  while (!queue.empty()) {
+    const auto [key, id] = queue.top();
+    queue.pop();
+    if (!is_target.empty() && (n_targets <= 8 || (++pops & 255) == 0)) {
+      // Every target is final once the queue's minimum passes its distance.
+      bool done = true;
+      for (index_t t : options.targets)
+        if (d[t] > key) { done = false; break; }
+      if (done) break;
+    }
+    if (id < 0) {  // a vertex event: emit the pseudo-source fan if d(v) did not change since
+      const index_t v = static_cast<index_t>(~id);
+      if (key != d[v] || !(d[v] < fan_distance[v])) continue;
+      fan_distance[v] = d[v];
+      // Straight paths along the edges at v (the direction back to v is recorded at u).
+      for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
+        const index_t f = m.vertex_faces[k];
+        int c = 0;
+        while (m.faces[3 * f + c] != v) ++c;
+        const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
+        const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
+        // At B the edge back to v leaves B's frame (B -> C) at B's corner angle; at C it is C -> v: angle 0.
+        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3]);
+        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0);
+      }
+      emit_fan(v);
+      continue;
+    }
+    const Window w = pool[id];
+    free_ids.push_back(id);
+    if (key > R) break;
+    if (dominated(w)) continue;  // the endpoints improved since it was queued
+    if (++r.windows > max_windows)
+      throw std::runtime_error("exact geodesics: window limit reached (numerical trouble?)");
+    const ExactGeodesicMesh::HalfEdge& he = em.half_edges[w.half_edge];
+    const double l = he.length;
+    const Vec2 A{0, 0}, B{l, 0}, C{he.cx, he.cy};
+    const index_t va = vertex_of(w.half_edge, 0), vb = vertex_of(w.half_edge, 1), vc = vertex_of(w.half_edge, 2);
+    // Endpoint vertices lit by the window.
+    const index_t g = w.half_edge / 3;
+    if (w.b0 <= tol * l) relax(va, w.sigma + norm(A - w.s), w.label, g, angle_from(w.half_edge, 0, w.s));
+    if (w.b1 >= l * (1 - tol)) relax(vb, w.sigma + norm(B - w.s), w.label, g, angle_from(w.half_edge, 1, w.s));
+    // The apex: straight through the interval, or bent at its nearer end (both real paths).
+    const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
+    const double geometric = w.sigma + norm(C - w.s);
+    if (xc >= w.b0 && xc <= w.b1) {
+      relax(vc, geometric, w.label, g, angle_from(w.half_edge, 2, w.s));
+    } else {
+      const Vec2 p{xc < w.b0 ? w.b0 : w.b1, 0};
+      relax(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, angle_from(w.half_edge, 2, p));
+    }
+    // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
+    // this side of it, cross that path and are dominated beyond the crossing.
+    double left_hi = std::min(w.b1, xc), right_lo = std::max(w.b0, xc);
+    const double best = apex_best[w.half_edge];
+    if (geometric >= best * (1 + 1e-12) + tol * em.scale) {
+      left_hi = std::min(left_hi, apex_point[w.half_edge]);
+      right_lo = std::max(right_lo, apex_point[w.half_edge]);
+    } else if (xc >= w.b0 && xc <= w.b1 && geometric < best) {
+      apex_best[w.half_edge] = geometric;
+      apex_point[w.half_edge] = xc;
+    }
+    // Children on A–C (rays entering at [b0, left_hi]) and C–B (rays entering at [right_lo, b1]).
+    for (int side = 0; side < 2; ++side) {
+      const double lo = side == 0 ? w.b0 : right_lo, hi = side == 0 ? left_hi : w.b1;
+      if (!(hi - lo > tol * l)) continue;
+      // Side 0: G's half-edge C -> A is slot (i + 2); its twin runs A -> C. Side 1: B -> C is slot
+      // (i + 1); its twin runs C -> B.
+      const index_t h = w.half_edge;
+      const index_t g_slot = h - h % 3 + (h % 3 + (side == 0 ? 2 : 1)) % 3;
+      const index_t t = em.half_edges[g_slot].twin;
+      if (t < 0) continue;  // boundary: the light leaves the surface
+      const Vec2 P = side == 0 ? A : C, Q = side == 0 ? C : B;  // the twin runs P -> Q
+      double t0 = ray_hit(w.s, lo, P, Q), t1 = ray_hit(w.s, hi, P, Q);
+      if (!std::isfinite(t0) || !std::isfinite(t1)) continue;
+      t0 = std::min(std::max(t0, 0.0), 1.0);
+      t1 = std::min(std::max(t1, 0.0), 1.0);
+      const double lt = em.half_edges[t].length;
+      // Rigid motion into the twin's frame: origin P, x along P -> Q, our face at y < 0.
+      const Vec2 u = (1.0 / norm(Q - P)) * (Q - P);
+      const Vec2 third = side == 0 ? B : A;
+      const double sg = cross(u, third - P) < 0 ? 1.0 : -1.0;
+      const Vec2 rel = w.s - P;
+      Vec2 s{dot(rel, u), sg * cross(u, rel)};
+      if (s.y > 0) s.y = 0;  // round-off: the source is never on the entered side
+      Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label};
+      push_window(child);
+    }
+  }
+  for (index_t v = 0; v < n; ++v)
+    if (d[v] > R) d[v] = kInf, r.label[v] = -1;
+  return r;
+}
+
+}  // namespace geodesia

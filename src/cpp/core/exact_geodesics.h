@@ -1,0 +1,61 @@
+// Exact polyhedral geodesic distances by window propagation (continuous Dijkstra):
+// Chen–Han windows without intersections (Xin & Wang 2009, "ICH"), ordered by their minimum
+// distance, pruned by the vertex filter and by the "one angle" rule at each face's apex, with
+// pseudo-sources at saddle and boundary vertices (Mitchell, Mount & Papadimitriou 1987;
+// Surazhsky et al. 2005). Exact on the piecewise-flat metric given by the edge lengths.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "mesh_connectivity.h"
+
+namespace geodesia {
+
+struct ExactSource {
+  index_t face;    // for a vertex source: any incident face, with the vertex's one-hot barycentric
+  double bary[3];
+  index_t label;
+};
+
+struct ExactOptions {
+  double max_distance = std::numeric_limits<double>::infinity();
+  std::vector<index_t> targets;   // stop once their distances are final
+  const double* positions = nullptr;  // (n, 3), used only to bound point-to-point queries
+  std::int64_t max_windows = 0;   // 0: 400 × n_faces; beyond, std::runtime_error (never hang)
+};
+
+struct ExactResult {
+  std::vector<double> distance;  // inf where unreachable
+  std::vector<index_t> label;
+  std::int64_t windows = 0;      // windows propagated
+  std::int64_t max_queue = 0;    // peak queue size
+};
+
+// Precomputed half-edge geometry of an edge-manifold, consistently oriented mesh.
+class ExactGeodesicMesh {
+ public:
+  ExactGeodesicMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths);
+
+  struct HalfEdge {
+    index_t twin;        // -1 on the boundary
+    double length;       // |AB|
+    double cx, cy;       // apex C in the frame A = (0, 0), B = (length, 0), face at y > 0
+  };
+  const MeshConnectivity& mesh;
+  std::vector<HalfEdge> half_edges;     // 3 per face: slot 3f + i runs corner i -> i + 1
+  std::vector<char> pseudo_source;      // saddle (Θ > 2π + 1e-6) or boundary vertices
+  double scale = 1;                     // mean edge length (tolerances are relative to it)
+  // Per vertex, its faces in counter-clockwise order (from the boundary for boundary vertices):
+  // fan_faces[k] is a face, fan_start[k] the angle (around the vertex) where it begins.
+  std::vector<index_t> fan_offsets, fan_faces;
+  std::vector<double> fan_start;
+  std::vector<double> total_angle;      // Θ(v)
+  std::vector<char> single_fan;         // the faces around v form one fan (manifold vertex)
+  std::vector<double> corner_angle;     // 3 per face
+};
+
+ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
+                            const ExactOptions& options);
+
+}  // namespace geodesia

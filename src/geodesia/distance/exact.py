@@ -1,0 +1,109 @@
+"""Exact polyhedral geodesic distances by window propagation.
+
+The exact distance on the piecewise-flat surface: windows of light (an interval of an edge lit by
+an unfolded source) propagate face to face in order of their minimum distance (continuous
+Dijkstra), with saddle and boundary vertices acting as new sources. Pruning keeps only windows
+that can still carry a shortest path: the vertex filter (a window longer at its ends than the
+path through the edge's endpoints) and the "one angle" rule at each face's apex.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..errors import InputError, SolverError
+from ..mesh import TriangleMesh
+from ..points import as_points
+from ..results import PropagationResult
+from ._front import as_target_vertices, check_max_distance
+
+__all__ = ["ExactSolver"]
+
+
+class ExactSolver:
+    """Exact geodesic distances on a triangle mesh (vertex and face-point sources).
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        Edge-manifold and consistently oriented (non-manifold input is refused naming the first
+        bad edge); zero-area faces are refused naming the face. Boundaries, several components and
+        unreferenced vertices (inf) are fine.
+    max_windows : int, optional
+        Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
+        numerical failure can never hang.
+
+    Notes
+    -----
+    Mitchell, Mount & Papadimitriou 1987; Surazhsky et al. 2005; the window filters of Xin & Wang
+    2009 (Chen–Han windows without interval intersections). Exact up to floating point (1e-12
+    relative on developable meshes). ``solver.last_windows`` counts the windows of the last query.
+
+    Examples
+    --------
+    >>> import geodesia as gd
+    >>> mesh = gd.examples.cylinder(32, 9)
+    >>> d = gd.ExactSolver(mesh).distance(0)
+    >>> bool(abs(d - mesh.analytic_distance(0)).max() < 1e-12)
+    True
+    """
+
+    def __init__(self, mesh: TriangleMesh, *, max_windows: int | None = None):
+        if not isinstance(mesh, TriangleMesh):
+            raise InputError(f"ExactSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        mesh.require_manifold("ExactSolver") if len(mesh.nonmanifold_edges) else None
+        if len(mesh.inconsistent_edges):
+            e = int(mesh.inconsistent_edges[0])
+            raise InputError(f"ExactSolver: needs consistently oriented faces; edge {e} {mesh.edges[e].tolist()} is not")
+        mesh.require_nondegenerate("ExactSolver")
+        self.mesh = mesh
+        self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
+        self._max_windows = 0 if max_windows is None else int(max_windows)
+        self.last_windows = 0
+
+    def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
+        """Exact distances and nearest-source labels (geodesic Voronoi); ``predecessor`` is -1."""
+        dist, label = self._run(sources, max_distance, targets, "ExactSolver.propagate")
+        result = PropagationResult(dist, label.astype(np.int64), np.full(len(dist), -1, dtype=np.int64))
+        for a in (result.distance, result.nearest_source, result.predecessor):
+            a.flags.writeable = False
+        return result
+
+    def distance(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> np.ndarray:
+        """(n_vertices,) exact distance to the nearest source; inf where unreachable.
+
+        ``targets``: stop once their distances are final (others may be larger or inf); a near
+        pair costs a small fraction of a full sweep. ``max_distance``: inf beyond it.
+        """
+        return self._run(sources, max_distance, targets, "ExactSolver.distance")[0]
+
+    def _run(self, sources: Any, max_distance: Any, targets: Any, where: str):
+        pts = as_points(self.mesh, sources, where)
+        limit = check_max_distance(max_distance, where)
+        target_vertices = as_target_vertices(self.mesh, targets, where)
+        offsets = self.mesh.connectivity.vertex_face_offsets
+        lonely = [int(v) for v in pts.vertex[pts.is_vertex] if offsets[v] == offsets[v + 1]]
+        keep = np.array([not (v >= 0 and offsets[v] == offsets[v + 1]) for v in pts.vertex], dtype=bool)
+        sp = _surface(self.mesh, pts, keep)
+        try:
+            dist, label, windows, _ = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices, self._max_windows)
+        except RuntimeError as exc:
+            raise SolverError(f"{where}: {exc}") from None
+        self.last_windows = int(windows)
+        for v in lonely:
+            dist[v] = 0.0
+        return dist, label
+
+
+def _surface(mesh: TriangleMesh, pts, keep: np.ndarray):
+    """(faces, barycentric, labels) of the referenced sources, vertices as one-hot corners."""
+    idx = np.flatnonzero(keep)
+    sub = type(pts)(pts.vertex[idx], pts.face[idx], pts.bary[idx])
+    surf = sub.as_surface_points(mesh) if len(idx) else None
+    if surf is None:
+        return np.zeros(0, np.int32), np.zeros((0, 3)), np.zeros(0, np.int32)
+    return (np.ascontiguousarray(surf.faces, dtype=np.int32), np.ascontiguousarray(surf.barycentric),
+            idx.astype(np.int32))

@@ -1,0 +1,146 @@
+"""Exact polyhedral geodesics: analytic truth on developable meshes, invariants, peers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia as gd
+from conftest import fin, shared_mesh_path, two_components
+
+
+def saddle(k: int = 12, height: float = 0.8) -> gd.TriangleMesh:
+    """Two rings around an apex with zig-zag heights: a saddle apex (angle sum > 2π) and a rim."""
+    ang = np.linspace(0, 2 * np.pi, k + 1)[:-1]
+    zig = (-1) ** np.arange(k)
+    v = np.vstack([[0, 0, 0], np.stack([np.cos(ang), np.sin(ang), height * zig], 1),
+                   np.stack([2 * np.cos(ang), 2 * np.sin(ang), 2 * height * zig], 1)])
+    f = []
+    for i in range(k):
+        j = (i + 1) % k
+        f += [[0, 1 + i, 1 + j], [1 + i, 1 + k + i, 1 + k + j], [1 + i, 1 + k + j, 1 + j]]
+    return gd.TriangleMesh(v, f)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: gd.examples.plane_grid(21, 21), lambda: gd.examples.plane_grid(20, 20, jitter=0.4, seed=2),
+    lambda: gd.examples.obtuse_plane(21, 30), lambda: gd.examples.cylinder(32, 9), lambda: gd.examples.cone(32, 8),
+    lambda: gd.examples.plane_with_hole(26)])
+def test_exact_on_flat_and_developable_meshes(make):
+    m = make()
+    solver = gd.ExactSolver(m)
+    for s in (0, m.n_vertices // 2, m.n_vertices - 1):  # corner, centre (the tie case), far corner
+        d = solver.distance(s)
+        truth = m.analytic_distance(s)
+        np.testing.assert_allclose(d, truth, rtol=1e-12, atol=1e-12 * truth.max())
+
+
+def test_face_point_source_is_exact_on_a_plane():
+    m = gd.examples.plane_grid(15, 15, jitter=0.3, seed=4)
+    p = gd.SurfacePoint(77, [0.2, 0.3, 0.5])
+    d = gd.ExactSolver(m).distance(p)
+    np.testing.assert_allclose(d, m.analytic_distance(p), rtol=1e-12, atol=1e-13)
+
+
+def test_symmetry_triangle_inequality_and_bounds():
+    m = gd.examples.torus(24, 12)
+    solver = gd.ExactSolver(m)
+    idx = [0, 37, 101, 200, 255]
+    D = np.array([solver.distance(i) for i in idx])
+    sub = D[:, idx]
+    np.testing.assert_allclose(sub, sub.T, rtol=1e-10)
+    for a in range(len(idx)):
+        for b in range(len(idx)):
+            assert np.all(sub[a, b] <= sub[a, :] + sub[:, b] + 1e-10)
+    graph = gd.distance(m, 0)
+    euclid = np.linalg.norm(m.vertices - m.vertices[0], axis=1)
+    assert np.all(D[0] <= graph + 1e-12) and np.all(D[0] >= euclid - 1e-12)
+
+
+def test_multi_source_is_min_and_labels_are_voronoi():
+    m = gd.examples.icosphere(3)
+    solver = gd.ExactSolver(m)
+    sources = [0, 100, 400]
+    singles = np.array([solver.distance(s) for s in sources])
+    r = solver.propagate(sources)
+    np.testing.assert_allclose(r.distance, singles.min(axis=0), rtol=1e-12)
+    chosen = singles[r.nearest_source, np.arange(m.n_vertices)]
+    np.testing.assert_allclose(chosen, r.distance, rtol=1e-12)
+
+
+def test_saddle_vertex_paths_bend_through_it():
+    m = saddle()
+    assert m.vertex_types()[0] == gd.VertexType.HYPERBOLIC
+    d = gd.ExactSolver(m).distance(1)
+    pg = pytest.importorskip("pygeodesic.geodesic")
+    ref, _ = pg.PyGeodesicAlgorithmExact(np.asarray(m.vertices), np.asarray(m.faces)).geodesicDistances(np.array([1]), None)
+    np.testing.assert_allclose(d, ref, rtol=1e-12, atol=1e-13)
+
+
+def test_scale_invariance_and_rigid_motion():
+    m = gd.examples.icosphere(2)
+    d = gd.ExactSolver(m).distance(3)
+    for s in (1e-6, 1e6):
+        scaled = gd.TriangleMesh(s * m.vertices, m.faces)
+        np.testing.assert_allclose(gd.ExactSolver(scaled).distance(3), s * d, rtol=1e-10)
+
+
+def test_max_distance_and_targets():
+    m = gd.examples.plane_grid(41, 41, jitter=0.2, seed=9)
+    solver = gd.ExactSolver(m)
+    full = solver.distance(0)
+    full_windows = solver.last_windows
+    capped = solver.distance(0, max_distance=0.3)
+    inside = full <= 0.3
+    np.testing.assert_allclose(capped[inside], full[inside], rtol=1e-14)
+    assert np.all(np.isinf(capped[~inside]))
+    near = solver.distance(0, targets=[42])
+    assert near[42] == pytest.approx(full[42], rel=1e-14)
+    assert solver.last_windows < full_windows / 10  # a near pair costs a small part of a sweep
+
+
+def test_unreachable_unreferenced_and_refusals():
+    d = gd.ExactSolver(two_components()).distance(0)
+    assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))
+    lonely = gd.TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 3, 3]], [[0, 1, 2]])
+    assert gd.ExactSolver(lonely).distance(3).tolist() == [np.inf, np.inf, np.inf, 0.0]
+    with pytest.raises(gd.MeshError, match="manifold"):
+        gd.ExactSolver(fin())
+    v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
+    with pytest.raises(gd.InputError, match="oriented"):
+        gd.ExactSolver(gd.TriangleMesh(v, [[0, 1, 2], [1, 2, 3]]))
+    with pytest.warns(gd.GeodesiaWarning):
+        flat = gd.TriangleMesh(v + [[2, 0, 0]], [[0, 1, 2], [1, 3, 2], [0, 4, 1]])
+    with pytest.raises(gd.MeshError, match="face 2"):
+        gd.ExactSolver(flat)
+
+
+def test_window_cap_raises_instead_of_hanging():
+    m = gd.examples.icosphere(3)
+    with pytest.raises(gd.SolverError, match="window limit"):
+        gd.ExactSolver(m, max_windows=10).distance(0)
+
+
+def test_matches_pygeodesic_on_real_mesh():
+    pg = pytest.importorskip("pygeodesic.geodesic")
+    m = gd.load(shared_mesh_path("spot.obj"))
+    v, f = np.asarray(m.vertices), np.asarray(m.faces)
+    algo = pg.PyGeodesicAlgorithmExact(v, f)
+    solver = gd.ExactSolver(m)
+    for s in (0, 1000, 2500):
+        ref, _ = algo.geodesicDistances(np.array([s]), None)
+        np.testing.assert_allclose(solver.distance(s), ref, rtol=1e-9, atol=1e-12)
+
+
+def test_matches_gdist():
+    gdist = pytest.importorskip("gdist")
+    m = gd.examples.torus(20, 10)
+    ref = gdist.compute_gdist(np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int32),
+                              source_indices=np.array([0], np.int32))
+    np.testing.assert_allclose(gd.ExactSolver(m).distance(0), ref, rtol=1e-9, atol=1e-12)
+
+
+def test_truck_gets_a_clear_error_not_a_crash():
+    m = gd.load(shared_mesh_path("truck.obj"))
+    with pytest.raises(gd.MeshError, match="edge"):
+        gd.ExactSolver(m)
