@@ -111,8 +111,9 @@ def test_unreachable_unreferenced_and_refusals():
         gd.ExactSolver(gd.TriangleMesh(v, [[0, 1, 2], [1, 2, 3]]))
     with pytest.warns(gd.GeodesiaWarning):
         flat = gd.TriangleMesh(v + [[2, 0, 0]], [[0, 1, 2], [1, 3, 2], [0, 4, 1]])
-    with pytest.raises(gd.MeshError, match="face 2"):
-        gd.ExactSolver(flat)
+    with pytest.warns(gd.GeodesiaWarning, match="zero-area"):
+        d = gd.ExactSolver(flat).distance(2)
+    assert np.all(np.isfinite(d)) and d[4] == pytest.approx(1 + np.sqrt(2))  # 4 hangs on a sliver off vertex 1
 
 
 def test_window_cap_raises_instead_of_hanging():

@@ -27,6 +27,7 @@ void bind_exact(nb::module_& m) {
              new (self) geodesia::ExactGeodesicMesh(mesh, data, n);
            },
            nb::arg("mesh"), nb::arg("edge_lengths"), nb::keep_alive<1, 2>())
+      .def_prop_ro("n_degenerate", [](const geodesia::ExactGeodesicMesh& em) { return em.n_degenerate; })
       .def("run",
            [](const geodesia::ExactGeodesicMesh& em, Array<index_t, 1> faces, Array<double, 2> bary,
               Array<index_t, 1> labels, double max_distance, Array<index_t, 1> targets, std::int64_t max_windows) {

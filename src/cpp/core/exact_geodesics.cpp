@@ -76,8 +76,9 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
       const double lbc = edge_lengths[m.face_edges[3 * f + (i + 1) % 3]];
       const double cx = (l * l + lac * lac - lbc * lbc) / (2 * l);
       const double cy2 = lac * lac - cx * cx;
-      GEODESIA_REQUIRE(cy2 > 1e-24 * l * l, "face " << f << " is degenerate (zero area)");
-      half_edges[h] = {-1, l, cx, std::sqrt(cy2)};
+      const bool flat = !(cy2 > 1e-24 * l * l);
+      if (flat && i == 0) ++n_degenerate;
+      half_edges[h] = {-1, l, cx, flat ? 0.0 : std::sqrt(cy2), flat};
       const index_t e = m.face_edges[h];
       if (first[e] < 0) {
         first[e] = h;
@@ -233,6 +234,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const ExactGeodesicMesh::HalfEdge& opp = em.half_edges[hb];
     if (opp.twin < 0) return;
     const ExactGeodesicMesh::HalfEdge& vb = em.half_edges[3 * f + c];  // frame: v = 0, B on +x
+    if (vb.degenerate) return;
     const double theta = em.corner_angle[3 * f + c];
     beta0 = std::max(0.0, beta0 - 1e-9), beta1 = std::min(theta, beta1 + 1e-9);
     if (!(beta1 > beta0)) return;
@@ -372,6 +374,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const index_t g = w.half_edge / 3;
     if (w.b0 <= tol * l) relax(va, w.sigma + norm(A - w.s), w.label, g, angle_from(w.half_edge, 0, w.s));
     if (w.b1 >= l * (1 - tol)) relax(vb, w.sigma + norm(B - w.s), w.label, g, angle_from(w.half_edge, 1, w.s));
+    if (he.degenerate) continue;  // zero-area faces are not crossed
     // The apex: straight through the interval, or bent at its nearer end (both real paths).
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);

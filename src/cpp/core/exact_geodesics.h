@@ -41,6 +41,7 @@ class ExactGeodesicMesh {
     index_t twin;        // -1 on the boundary
     double length;       // |AB|
     double cx, cy;       // apex C in the frame A = (0, 0), B = (length, 0), face at y > 0
+    bool degenerate;     // a zero-area face: windows do not cross it
   };
   const MeshConnectivity& mesh;
   std::vector<HalfEdge> half_edges;     // 3 per face: slot 3f + i runs corner i -> i + 1
@@ -53,6 +54,7 @@ class ExactGeodesicMesh {
   std::vector<double> total_angle;      // Θ(v)
   std::vector<char> single_fan;         // the faces around v form one fan (manifold vertex)
   std::vector<double> corner_angle;     // 3 per face
+  std::int64_t n_degenerate = 0;        // zero-area faces (not crossed)
 };
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,

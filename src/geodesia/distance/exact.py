@@ -11,10 +11,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import warnings
+
 import numpy as np
 
 from .. import _core
-from ..errors import InputError, SolverError
+from ..errors import GeodesiaWarning, InputError, SolverError
 from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
@@ -30,8 +32,8 @@ class ExactSolver:
     ----------
     mesh : TriangleMesh
         Edge-manifold and consistently oriented (non-manifold input is refused naming the first
-        bad edge); zero-area faces are refused naming the face. Boundaries, several components and
-        unreferenced vertices (inf) are fine.
+        bad edge). Zero-area faces are not crossed (with a `GeodesiaWarning`). Boundaries, several
+        components and unreferenced vertices (inf) are fine.
     max_windows : int, optional
         Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
         numerical failure can never hang.
@@ -58,9 +60,12 @@ class ExactSolver:
         if len(mesh.inconsistent_edges):
             e = int(mesh.inconsistent_edges[0])
             raise InputError(f"ExactSolver: needs consistently oriented faces; edge {e} {mesh.edges[e].tolist()} is not")
-        mesh.require_nondegenerate("ExactSolver")
         self.mesh = mesh
         self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
+        if self._em.n_degenerate:
+            warnings.warn(f"ExactSolver: {self._em.n_degenerate} zero-area face(s) are not crossed by shortest paths "
+                          f"(first: face {int(mesh.degenerate_faces[0]) if len(mesh.degenerate_faces) else '?'}); "
+                          "distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
         self._max_windows = 0 if max_windows is None else int(max_windows)
         self.last_windows = 0
 
