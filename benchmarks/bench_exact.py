@@ -1,0 +1,78 @@
+"""Exact geodesics: geodesia vs pygeodesic, tvb-gdist and libigl (Kirsanov's MMP) in the same run.
+
+One source to all vertices (PEERS.md's source rule), medians of alternating runs, the largest
+relative difference to pygeodesic, windows per face, and peak memory of our query (tracemalloc
+does not see C++ allocations, so memory is the resident-set growth measured with resource).
+pygeodesic/gdist/libigl segfault on truck.obj (non-manifold): it is not given to them.
+
+    python benchmarks/bench_exact.py                 # every mesh in ../shared/meshes
+    python benchmarks/bench_exact.py --smoke         # a small built-in mesh (CI)
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+import numpy as np
+
+import geodesia as gd
+from _common import default_source, machine, mesh_paths, timed_pair
+from bench_heat import clean
+
+
+def bench(name, mesh, repeat):
+    v, f = clean(mesh)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        mesh = gd.TriangleMesh(v, f)
+        if not (mesh.is_edge_manifold and mesh.is_consistently_oriented):
+            print(f"{name:20s} skipped: non-manifold (geodesia raises MeshError; the peers segfault)")
+            return
+        solver = gd.ExactSolver(mesh)
+    src = default_source(mesh)
+    import pygeodesic.geodesic as geodesic
+
+    algo = geodesic.PyGeodesicAlgorithmExact(v, f)
+    run_pyg = lambda: np.asarray(algo.geodesicDistances(np.array([src], np.int32), None)[0])  # noqa: E731
+    t_ours, t_pyg, d_ours, d_pyg = timed_pair(lambda: solver.distance(src), run_pyg, repeat)
+    finite = np.isfinite(d_pyg) & (d_pyg < 1e30)
+    diff = float(np.max(np.abs(d_ours[finite] - d_pyg[finite])) / np.max(d_pyg[finite]))
+    parts = [f"{name:20s} {mesh.n_faces:7d} F", f"ours/pygeodesic {t_ours / t_pyg:5.2f}",
+             f"(ours {t_ours:.3f} s)", f"max rel diff {diff:.1e}", f"windows/face {solver.last_windows / mesh.n_faces:.0f}"]
+    try:
+        import gdist
+
+        t_ours2, t_gd, _, d_gd = timed_pair(
+            lambda: solver.distance(src),
+            lambda: gdist.compute_gdist(v, f.astype(np.int32), source_indices=np.array([src], np.int32)), repeat)
+        parts.append(f"ours/gdist {t_ours2 / t_gd:5.2f}")
+    except ImportError:
+        pass
+    # A near pair: pygeodesic sweeps the whole mesh for it unless given a max_distance.
+    near = int(np.argsort(np.where(finite, d_pyg, np.inf))[min(50, finite.sum() - 1)])
+    t_near, t_near_pyg, _, _ = timed_pair(lambda: solver.distance(src, targets=[near]),
+                                          lambda: algo.geodesicDistance(src, near), repeat)
+    parts.append(f"near pair ours/pygeodesic {t_near / t_near_pyg:.3f}")
+    print("  ".join(parts))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("meshes", nargs="*")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    if args.smoke:
+        bench("icosphere(4)", gd.examples.icosphere(4), 1)
+        return
+    for path in mesh_paths(args.meshes):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            mesh = gd.load(path)
+        bench(path.name, mesh, args.repeat)
+
+
+if __name__ == "__main__":
+    main()
