@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <queue>
 #include <stdexcept>
 
+#include "dary_heap.h"
 #include "require.h"
 
 namespace geodesia {
@@ -156,8 +156,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
 
   std::vector<Window> pool;
   pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
-  using Entry = std::pair<double, std::int64_t>;  // (key, id): windows id >= 0, vertex events ~v
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  DaryHeap<std::int64_t> queue;  // (key, id): windows id >= 0, vertex events ~v
   std::vector<std::int64_t> free_ids;
 
   auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
@@ -165,14 +164,18 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
   std::vector<index_t> in_face(n, -1);
   std::vector<double> in_angle(n, 0.0);
-  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0) {
+  // `angle` is a callable: the direction is only worked out (atan2) when the value improves.
+  auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& angle) {
     if (value < d[v] && value <= R) {
       d[v] = value;
       r.label[v] = label;
       in_face[v] = face;
-      in_angle[v] = angle;
+      in_angle[v] = angle();
       if (em.pseudo_source[v]) queue.emplace(value, ~static_cast<std::int64_t>(v));
     }
+  };
+  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0) {
+    relax_with(v, value, label, face, [angle] { return angle; });
   };
   // The angle of point q (in the frame of half-edge h) seen from corner k of h's face, in the
   // frame of the half-edge leaving that corner (corner at 0, next corner on +x).
@@ -372,17 +375,17 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const index_t va = vertex_of(w.half_edge, 0), vb = vertex_of(w.half_edge, 1), vc = vertex_of(w.half_edge, 2);
     // Endpoint vertices lit by the window.
     const index_t g = w.half_edge / 3;
-    if (w.b0 <= tol * l) relax(va, w.sigma + norm(A - w.s), w.label, g, angle_from(w.half_edge, 0, w.s));
-    if (w.b1 >= l * (1 - tol)) relax(vb, w.sigma + norm(B - w.s), w.label, g, angle_from(w.half_edge, 1, w.s));
+    if (w.b0 <= tol * l) relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); });
+    if (w.b1 >= l * (1 - tol)) relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); });
     if (he.degenerate) continue;  // zero-area faces are not crossed
     // The apex: straight through the interval, or bent at its nearer end (both real paths).
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
     if (xc >= w.b0 && xc <= w.b1) {
-      relax(vc, geometric, w.label, g, angle_from(w.half_edge, 2, w.s));
+      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); });
     } else {
       const Vec2 p{xc < w.b0 ? w.b0 : w.b1, 0};
-      relax(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, angle_from(w.half_edge, 2, p));
+      relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return angle_from(w.half_edge, 2, p); });
     }
     // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
     // this side of it, cross that path and are dominated beyond the crossing.
