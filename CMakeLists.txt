@@ -18,6 +18,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/backtrace.cpp
   src/cpp/core/virtual_source.cpp
   src/cpp/core/exact_geodesics.cpp
+  src/cpp/core/grid_marching.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -42,6 +43,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_backtrace.cpp
   src/cpp/bindings/bind_virtual_source.cpp
   src/cpp/bindings/bind_exact.cpp
+  src/cpp/bindings/bind_grid.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

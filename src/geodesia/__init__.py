@@ -2,7 +2,7 @@
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import apps, examples, linalg, operators
+from . import apps, examples, grid, linalg, operators
 from .apps import (LandmarkIndex, cut_locus, eccentricity, eccentricity_histogram, farthest_point_sampling,
                    fuzzy_geodesic, fuzzy_intersection, geodesic_kernel, histogram_distance, retrieve, voronoi)
 from .distance import ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
@@ -22,6 +22,6 @@ __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
     "distance", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
-    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

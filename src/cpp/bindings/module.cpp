@@ -11,6 +11,7 @@ void bind_fast_marching(nb::module_& m);
 void bind_backtrace(nb::module_& m);
 void bind_virtual_source(nb::module_& m);
 void bind_exact(nb::module_& m);
+void bind_grid(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -22,4 +23,5 @@ NB_MODULE(_core, m) {
   bind_backtrace(m);
   bind_virtual_source(m);
   bind_exact(m);
+  bind_grid(m);
 }

@@ -1,0 +1,200 @@
+#include "grid_marching.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "indexed_heap.h"
+#include "require.h"
+
+namespace geodesia {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Solve Σ c_k (u − w_k)² = rhs over the causal subset: sort w ascending and add terms while the
+// solution exceeds the next w (Rouy–Tourin). Returns inf if no term is available.
+double causal_solve(double* w, double* c, int n, double rhs) {
+  // insertion sort by w (n ≤ 3)
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && w[j] < w[j - 1]; --j) std::swap(w[j], w[j - 1]), std::swap(c[j], c[j - 1]);
+  double a = 0, b = 0, g = 0, u = kInf;
+  for (int m = 0; m < n; ++m) {
+    if (!std::isfinite(w[m])) break;
+    if (m > 0 && u <= w[m]) break;  // the next support is not upwind of the solution
+    a += c[m];
+    b += c[m] * w[m];
+    g += c[m] * w[m] * w[m];
+    const double disc = b * b - a * (g - rhs);
+    u = (b + std::sqrt(std::max(disc, 0.0))) / a;  // Δ < 0 only by round-off here
+  }
+  return u;
+}
+
+}  // namespace
+
+GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOptions& o) {
+  GEODESIA_REQUIRE(o.dim == 2 || o.dim == 3, "grid dimension must be 2 or 3");
+  GEODESIA_REQUIRE(o.order == 1 || o.order == 2, "order must be 1 or 2");
+  std::int64_t n = 1;
+  for (int k = 0; k < o.dim; ++k) {
+    GEODESIA_REQUIRE(o.shape[k] >= 1 && o.shape[k] < (std::int64_t(1) << 31), "grid shape is invalid");
+    GEODESIA_REQUIRE(std::isfinite(o.spacing[k]) && o.spacing[k] > 0, "grid spacing must be > 0");
+    n *= o.shape[k];
+  }
+  GEODESIA_REQUIRE(n < (std::int64_t(1) << 31), "grid too large (2^31 nodes at most)");
+  if (o.cost)
+    for (std::int64_t i = 0; i < n; ++i)
+      GEODESIA_REQUIRE(std::isfinite(o.cost[i]) && o.cost[i] > 0, "cost at node " << i << " is " << o.cost[i]);
+  const int d = o.dim;
+  std::int64_t stride[3] = {1, 1, 1};
+  for (int k = d - 2; k >= 0; --k) stride[k] = stride[k + 1] * o.shape[k + 1];
+  auto W = [&](std::int64_t i) { return o.cost ? o.cost[i] : 1.0; };
+  auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
+
+  GridResult r;
+  r.distance.assign(n, kInf);
+  r.label.assign(n, -1);
+  std::vector<std::uint8_t> state(n, 0), frozen(n, 0);  // 0 far, 1 front, 2 computed
+  IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
+
+  // Exact seeds: nodes within seed_radius cells of each point get W-averaged straight distances.
+  for (const GridSeed& s : seeds) {
+    std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int k = 0; k < d; ++k) {
+      GEODESIA_REQUIRE(std::isfinite(s.position[k]) && s.position[k] >= -0.5 && s.position[k] <= o.shape[k] - 0.5,
+                       "seed coordinate " << s.position[k] << " is outside the grid");
+      lo[k] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil(s.position[k] - o.seed_radius)));
+      hi[k] = std::min<std::int64_t>(o.shape[k] - 1, static_cast<std::int64_t>(std::floor(s.position[k] + o.seed_radius)));
+    }
+    std::int64_t nearest = 0;
+    for (int k = 0; k < d; ++k)
+      nearest += std::min<std::int64_t>(o.shape[k] - 1, std::max<std::int64_t>(0, std::llround(s.position[k]))) * stride[k];
+    const double wp = W(nearest);
+    for (std::int64_t a = lo[0]; a <= hi[0]; ++a)
+      for (std::int64_t b = lo[1]; b <= hi[1]; ++b)
+        for (std::int64_t c = (d == 3 ? lo[2] : 0); c <= (d == 3 ? hi[2] : 0); ++c) {
+          const std::int64_t idx[3] = {a, b, c};
+          double dist2 = 0, cells2 = 0;
+          std::int64_t lin = 0;
+          for (int k = 0; k < d; ++k) {
+            const double delta = idx[k] - s.position[k];
+            dist2 += delta * delta * o.spacing[k] * o.spacing[k];
+            cells2 += delta * delta;
+            lin += idx[k] * stride[k];
+          }
+          if (cells2 > o.seed_radius * o.seed_radius + 1e-12 || blocked(lin)) continue;
+          const double u = 0.5 * (wp + W(lin)) * std::sqrt(dist2);
+          if (u < r.distance[lin] && u <= o.max_distance) {
+            r.distance[lin] = u;
+            r.label[lin] = s.label;
+            frozen[lin] = 1;
+            state[lin] = 1;
+            heap.push_or_decrease(static_cast<std::int32_t>(lin), u);
+          }
+        }
+  }
+  std::vector<std::uint8_t> is_target;
+  std::size_t targets_left = 0;
+  if (!o.targets.empty()) {
+    is_target.assign(n, 0);
+    for (std::int64_t t : o.targets) {
+      GEODESIA_REQUIRE(t >= 0 && t < n, "target " << t << " is out of range");
+      targets_left += !is_target[t];
+      is_target[t] = 1;
+    }
+  }
+
+  const double h2inv[3] = {1 / (o.spacing[0] * o.spacing[0]), 1 / (o.spacing[1] * o.spacing[1]),
+                           1 / (o.spacing[2] * o.spacing[2])};
+  auto coord = [&](std::int64_t i, int k) { return (i / stride[k]) % o.shape[k]; };
+  // First-order value of node i from its Computed neighbours; also the label of the best support.
+  auto first_order = [&](std::int64_t i, std::int32_t* label) {
+    double w[3], c[3];
+    int m = 0;
+    double best = kInf;
+    std::int32_t lab = -1;
+    for (int k = 0; k < d; ++k) {
+      const std::int64_t x = coord(i, k);
+      double v = kInf;
+      for (int side = -1; side <= 1; side += 2) {
+        const std::int64_t y = x + side;
+        if (y < 0 || y >= o.shape[k]) continue;
+        const std::int64_t j = i + side * stride[k];
+        if (state[j] == 2 && r.distance[j] < v) v = r.distance[j];
+        if (state[j] == 2 && r.distance[j] < best) best = r.distance[j], lab = r.label[j];
+      }
+      if (std::isfinite(v)) w[m] = v, c[m] = h2inv[k], ++m;
+    }
+    if (label) *label = lab;
+    return m ? causal_solve(w, c, m, W(i) * W(i)) : kInf;
+  };
+  // Second-order value (Sethian's upwind differences) where two upwind nodes are Computed and
+  // monotone; falls back to the first-order value when the quadratic misbehaves.
+  auto second_order = [&](std::int64_t i, double first) {
+    double w[3], c[3];
+    int m = 0;
+    double max_support = -kInf;
+    for (int k = 0; k < d; ++k) {
+      const std::int64_t x = coord(i, k);
+      double v1 = kInf, v2 = kInf;
+      for (int side = -1; side <= 1; side += 2) {
+        const std::int64_t y = x + side;
+        if (y < 0 || y >= o.shape[k]) continue;
+        const std::int64_t j = i + side * stride[k];
+        if (state[j] != 2 || !(r.distance[j] < v1)) continue;
+        v1 = r.distance[j];
+        v2 = kInf;
+        const std::int64_t y2 = x + 2 * side;
+        if (y2 >= 0 && y2 < o.shape[k]) {
+          const std::int64_t j2 = i + 2 * side * stride[k];
+          if (state[j2] == 2 && r.distance[j2] <= v1) v2 = r.distance[j2];
+        }
+      }
+      if (!std::isfinite(v1)) continue;
+      if (std::isfinite(v2)) {
+        w[m] = (4 * v1 - v2) / 3, c[m] = 2.25 * h2inv[k];
+      } else {
+        w[m] = v1, c[m] = h2inv[k];
+      }
+      max_support = std::max(max_support, v1);
+      ++m;
+    }
+    if (!m) return first;
+    const double u = causal_solve(w, c, m, W(i) * W(i));
+    if (!std::isfinite(u) || u < max_support - 1e-12 * std::abs(u)) {
+      ++r.second_order_fallbacks;
+      return first;
+    }
+    return u;
+  };
+
+  while (!heap.empty()) {
+    const std::int64_t i = heap.pop().second;
+    if (o.order == 2 && !frozen[i]) r.distance[i] = second_order(i, r.distance[i]);
+    state[i] = 2;
+    ++r.accepted;
+    if (!is_target.empty() && is_target[i] && --targets_left == 0) break;
+    for (int k = 0; k < d; ++k) {
+      const std::int64_t x = coord(i, k);
+      for (int side = -1; side <= 1; side += 2) {
+        const std::int64_t y = x + side;
+        if (y < 0 || y >= o.shape[k]) continue;
+        const std::int64_t j = i + side * stride[k];
+        if (state[j] == 2 || frozen[j] || blocked(j)) continue;
+        std::int32_t lab;
+        const double u = first_order(j, &lab);
+        if (u < r.distance[j] && u <= o.max_distance) {
+          r.distance[j] = u;
+          r.label[j] = lab;
+          state[j] = 1;
+          heap.push_or_decrease(static_cast<std::int32_t>(j), u);
+        }
+      }
+    }
+  }
+  for (std::int64_t i = 0; i < n; ++i)
+    if (state[i] != 2 || r.distance[i] > o.max_distance) r.distance[i] = kInf, r.label[i] = -1;
+  return r;
+}
+
+}  // namespace geodesia

@@ -1,0 +1,7 @@
+"""Geodesics on regular grids and images: Fast Marching with a cost W(x), paths, image metrics."""
+
+from . import metrics
+from .marching import GridResult, distance, propagate
+from .paths import geodesic_path
+
+__all__ = ["distance", "propagate", "GridResult", "geodesic_path", "metrics"]

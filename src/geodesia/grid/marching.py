@@ -1,0 +1,115 @@
+"""Fast Marching on regular 2D/3D grids and images (Peyré & Cohen §1–2; Sethian 1996).
+
+Solves |∇U| = W(x) in physical units (index × spacing): U is the minimal-path (travel-time)
+distance from the seeds for the cost W = 1/speed. Seeds are points in index coordinates (row,
+column[, slice]), fractional allowed: nodes within 1.5 cells of a seed get exact values, so
+point sources are not rounded to the grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import _core
+from ..errors import InputError
+
+__all__ = ["GridResult", "propagate", "distance"]
+
+
+@dataclass(frozen=True, eq=False)
+class GridResult:
+    """``distance`` and ``labels`` (index of the nearest seed) arrays of the grid's shape;
+    ``accepted``: nodes accepted; ``fallbacks``: nodes where the second-order solve fell back."""
+
+    distance: np.ndarray
+    labels: np.ndarray
+    accepted: int
+    fallbacks: int
+
+
+def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed: Any, mask: Any, where: str):
+    shape = tuple(int(s) for s in np.atleast_1d(shape))
+    if len(shape) not in (2, 3) or any(s < 1 for s in shape):
+        raise InputError(f"{where}: shape must have 2 or 3 positive entries; got {shape}")
+    dim = len(shape)
+    sp = np.broadcast_to(np.asarray(spacing, dtype=np.float64), (dim,)).copy()
+    if not np.all(np.isfinite(sp)) or np.any(sp <= 0):
+        raise InputError(f"{where}: spacing must be positive; got {sp.tolist()}")
+    pts = np.asarray(seeds, dtype=np.float64)
+    if pts.ndim == 1:
+        pts = pts[None, :]
+    if pts.ndim != 2 or pts.shape[1] != dim or len(pts) == 0:
+        raise InputError(f"{where}: seeds must be points of shape (k, {dim}); got {np.shape(seeds)}")
+    for i, p in enumerate(pts):
+        if not np.all(np.isfinite(p)) or np.any(p < -0.5) or np.any(p > np.array(shape) - 0.5):
+            raise InputError(f"{where}: seeds[{i}]={p.tolist()} is outside the grid of shape {shape}")
+    if cost is not None and speed is not None:
+        raise InputError(f"{where}: give cost or speed, not both")
+    w = None
+    if speed is not None:
+        s = np.asarray(speed, dtype=np.float64)
+        if s.shape != shape or not np.all(np.isfinite(s)) or np.any(s <= 0):
+            raise InputError(f"{where}: speed must be a positive finite array of shape {shape}")
+        w = 1.0 / s
+    elif cost is not None:
+        w = np.asarray(cost, dtype=np.float64)
+        if w.shape != shape or not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise InputError(f"{where}: cost must be a positive finite array of shape {shape}")
+    m = None
+    if mask is not None:
+        m = np.asarray(mask)
+        if m.shape != shape:
+            raise InputError(f"{where}: mask must have shape {shape}; got {m.shape}")
+        m = m.astype(bool)
+    return shape, sp, pts, w, m
+
+
+def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
+              mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None,
+              seed_radius: float = 1.5) -> GridResult:
+    """Distances and nearest-seed labels on the grid (see `distance`)."""
+    where = "grid.propagate"
+    shape, sp, pts, w, m = _normalise(seeds, shape, spacing, cost, speed, mask, where)
+    if order not in (1, 2):
+        raise InputError(f"{where}: order must be 1 or 2; got {order!r}")
+    limit = np.inf if max_distance is None else float(max_distance)
+    if not limit >= 0:
+        raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
+    tgt = np.zeros(0, np.int64)
+    if targets is not None:
+        t = np.rint(np.atleast_2d(np.asarray(targets, dtype=np.float64))).astype(np.int64)
+        if t.shape[1] != len(shape) or np.any(t < 0) or np.any(t >= np.array(shape)):
+            raise InputError(f"{where}: targets must be index points inside the grid of shape {shape}")
+        tgt = np.ravel_multi_index(t.T, shape).astype(np.int64)
+    dist, labels, accepted, fallbacks = _core.grid_fast_marching(
+        np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32),
+        np.zeros(0) if w is None else np.ascontiguousarray(w.ravel()),
+        np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
+        int(order), float(seed_radius), limit, tgt)
+    return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), int(fallbacks))
+
+
+def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
+             mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None) -> np.ndarray:
+    """Minimal-path distance U on a 2D/3D grid from point ``seeds`` (k, d) in index coordinates.
+
+    Parameters
+    ----------
+    shape : the grid's shape (rows, columns[, slices]); ``spacing``: scalar or per-axis.
+    cost : W(x) > 0 per node (|∇U| = W), or ``speed`` = 1/W; default W = 1 (Euclidean distance).
+    mask : True where the grid is blocked (obstacles: never crossed, distance inf).
+    order : 1 (monotone upwind) or 2 (Sethian's second-order upwind, computed when a node is
+        accepted, falling back to first order where it would break causality).
+    targets : index points: stop once they are reached (other nodes may be inf).
+    max_distance : nodes beyond it are inf.
+
+    Notes
+    -----
+    O(N log N) in C++ without the GIL; first-order nodes are monotone and causal (no negative
+    discriminants: the causal sorted solve only adds upwind terms). Returns an array of ``shape``.
+    """
+    return propagate(seeds, shape, spacing, cost=cost, speed=speed, mask=mask, order=order, targets=targets,
+                     max_distance=max_distance).distance

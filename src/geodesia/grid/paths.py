@@ -1,0 +1,65 @@
+"""Minimal paths on grids by gradient descent of U (Peyré & Cohen, Theorem 2)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.ndimage import map_coordinates
+
+from ..errors import InputError, SolverError
+
+__all__ = ["geodesic_path"]
+
+
+def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, step: float = 0.25, tolerance: float | None = None,
+                  max_steps: int | None = None) -> np.ndarray:
+    """The minimal path from ``start`` (index coordinates) down to the seeds of U, as (k, d) points.
+
+    Integrates γ' = −∇U/|∇U| (Heun's method, ``step`` cells per step) with the gradient from
+    centred differences of U interpolated bilinearly (trilinearly); non-finite U (obstacles,
+    unreached) is replaced by a large value so the path never enters it. Stops within
+    ``tolerance`` (default one step) of a minimum of U, which the returned path ends on.
+    """
+    u = np.asarray(U, dtype=np.float64)
+    if u.ndim not in (2, 3):
+        raise InputError(f"grid.geodesic_path: U must be 2D or 3D; got {u.ndim}D")
+    p = np.asarray(start, dtype=np.float64).reshape(-1)
+    if p.shape != (u.ndim,) or np.any(p < 0) or np.any(p > np.array(u.shape) - 1):
+        raise InputError(f"grid.geodesic_path: start must be a point inside the grid; got {p.tolist()}")
+    sp = np.broadcast_to(np.asarray(spacing, dtype=np.float64), (u.ndim,))
+    finite = np.isfinite(u)
+    if not finite.any():
+        raise InputError("grid.geodesic_path: U has no finite value")
+    big = 10 * np.max(u[finite]) + 1
+    filled = np.where(finite, u, big)
+    grads = [g / s for g, s in zip(np.gradient(filled), sp)]
+    def direction(q):
+        g = np.array([map_coordinates(gk, q[:, None], order=1, mode="nearest")[0] for gk in grads]) * sp
+        n = np.linalg.norm(g)
+        return -g / n if n > 0 else None
+    value = lambda q: map_coordinates(filled, q[:, None], order=1, mode="nearest")[0]  # noqa: E731
+    if not np.isfinite(value(p)) or value(p) >= big:
+        raise InputError("grid.geodesic_path: start is not reached by U")
+    tol = step if tolerance is None else float(tolerance)
+    limit = max_steps or int(20 * sum(u.shape) / step)
+    path = [p.copy()]
+    lo, hi = np.zeros(u.ndim), np.array(u.shape) - 1.0
+    floor = np.min(filled)
+    for _ in range(limit):
+        d1 = direction(p)
+        if d1 is None:
+            break
+        mid = np.clip(p + step * d1, lo, hi)
+        d2 = direction(mid)
+        nxt = np.clip(p + step * (d1 + (d2 if d2 is not None else d1)) / 2, lo, hi)
+        if value(nxt) >= value(p):  # no more descent: at a seed (or stuck)
+            break
+        p = nxt
+        path.append(p.copy())
+        if value(p) - floor <= tol * float(np.min(sp)) * np.max(u[finite] > 0):
+            break
+    out = np.array(path)
+    if value(out[-1]) - floor > 4 * step * float(np.max(sp)) + 1e-12 and len(out) >= limit:
+        raise SolverError("grid.geodesic_path: the descent did not reach a seed")
+    return out

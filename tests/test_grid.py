@@ -1,0 +1,139 @@
+"""Grid Fast Marching: convergence to Euclidean, spacing, obstacles, costs, labels, paths, metrics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import geodesia as gd
+
+
+def euclid(shape, seed, spacing=(1.0, 1.0)):
+    grids = np.meshgrid(*[np.arange(n) for n in shape], indexing="ij")
+    return np.sqrt(sum(((g - s) * h) ** 2 for g, s, h in zip(grids, seed, spacing)))
+
+
+@pytest.mark.parametrize("order, min_rate", [(1, 0.6), (2, 0.85)])
+def test_point_source_converges(order, min_rate):
+    errors, hs = [], []
+    for n in (33, 65, 129, 257):
+        seed = (n / 2 + 0.3, n / 2 - 0.2)
+        h = 1 / (n - 1)
+        U = gd.grid.distance([seed], (n, n), spacing=h, order=order)
+        errors.append(np.abs(U - euclid((n, n), seed, (h, h))).mean())
+        hs.append(h)
+    rate = np.polyfit(np.log(hs), np.log(errors), 1)[0]
+    assert rate > min_rate, f"observed order {rate:.2f}"
+    if order == 2:
+        assert errors[-1] < 1e-3
+
+
+def test_second_order_beats_first_and_anisotropic_spacing_3d():
+    shape, spacing = (40, 30, 20), (1.0, 2.5, 0.7)
+    seed = (10.2, 14.7, 9.5)
+    truth = euclid(shape, seed, spacing)
+    e1 = np.abs(gd.grid.distance([seed], shape, spacing, order=1) - truth).mean()
+    e2 = np.abs(gd.grid.distance([seed], shape, spacing, order=2) - truth).mean()
+    assert e2 < e1 / 2 and e2 < 0.01 * truth.max()
+
+
+def test_plane_wave_is_exact_with_order_one_along_axes():
+    # Seeds along a whole column: the distance is exactly |j - j0| * h.
+    n = 20
+    seeds = [(i, 5.0) for i in range(n)]
+    U = gd.grid.distance(seeds, (n, n), spacing=0.5, order=1)
+    np.testing.assert_allclose(U, np.broadcast_to(np.abs(np.arange(n) - 5.0) * 0.5, (n, n)), atol=1e-12)
+
+
+def test_wall_with_a_gap():
+    n = 81
+    mask = np.zeros((n, n), bool)
+    mask[:60, 40] = True  # a wall from the top, open below row 60
+    U = gd.grid.distance([(10.0, 10.0)], (n, n), mask=mask, order=2)
+    assert np.all(np.isinf(U[mask]))
+    gap = np.array([60.0, 40.0])
+    target = (10, 70)
+    detour = np.hypot(*(gap - [10, 10])) + np.hypot(*(np.array(target) - gap))
+    assert U[target] == pytest.approx(detour, rel=0.02)
+    assert U[target] > np.hypot(0, 60) * 1.5  # far longer than through the wall
+
+
+def test_cost_scales_distance_and_speed_is_its_inverse():
+    shape = (50, 50)
+    U1 = gd.grid.distance([(25.0, 25.0)], shape)
+    U3 = gd.grid.distance([(25.0, 25.0)], shape, cost=np.full(shape, 3.0))
+    np.testing.assert_allclose(U3, 3 * U1, rtol=1e-12)
+    np.testing.assert_allclose(gd.grid.distance([(25.0, 25.0)], shape, speed=np.full(shape, 0.5)), 2 * U1, rtol=1e-12)
+
+
+def test_random_rough_costs_never_fail():
+    rng = np.random.default_rng(0)
+    for order in (1, 2):
+        cost = rng.uniform(0.01, 10.0, (128, 128))
+        r = gd.grid.propagate([(64.0, 64.0)], cost.shape, cost=cost, order=order)
+        assert np.all(np.isfinite(r.distance)) and np.all(r.distance >= 0)
+
+
+def test_voronoi_labels_match_brute_force():
+    shape = (60, 70)
+    seeds = [(5.0, 5.0), (50.0, 60.0), (30.5, 10.2)]
+    r = gd.grid.propagate(seeds, shape)
+    truth = np.array([euclid(shape, s) for s in seeds])
+    agree = r.labels == truth.argmin(axis=0)
+    assert agree.mean() > 0.98
+    np.testing.assert_allclose(r.distance, truth.min(axis=0), atol=1.0)
+
+
+def test_targets_and_max_distance():
+    shape = (200, 200)
+    r = gd.grid.propagate([(0.0, 0.0)], shape, targets=[(5, 5)])
+    assert np.isfinite(r.distance[5, 5]) and r.accepted < 200
+    U = gd.grid.distance([(100.0, 100.0)], shape, max_distance=20.0)
+    assert np.all(np.isinf(U[np.hypot(*np.mgrid[0:200, 0:200] - 100) > 22]))
+
+
+def test_bad_arguments():
+    with pytest.raises(gd.InputError, match="outside the grid"):
+        gd.grid.distance([(100.0, 1.0)], (10, 10))
+    with pytest.raises(gd.InputError, match="cost"):
+        gd.grid.distance([(1.0, 1.0)], (10, 10), cost=np.zeros((10, 10)))
+    with pytest.raises(gd.InputError, match="shape"):
+        gd.grid.distance([(1.0, 1.0)], (10,))
+    with pytest.raises(gd.InputError, match="order"):
+        gd.grid.distance([(1.0, 1.0)], (10, 10), order=3)
+
+
+def test_path_on_uniform_metric_is_straight():
+    shape = (101, 101)
+    U = gd.grid.distance([(10.0, 10.0)], shape)
+    path = gd.grid.geodesic_path(U, (90.0, 70.0))
+    assert np.linalg.norm(path[-1] - [10, 10]) < 1.5
+    # Distance of every point to the straight line through start and seed.
+    a, b = np.array([90.0, 70.0]), np.array([10.0, 10.0])
+    t = (path - b) @ (a - b) / ((a - b) @ (a - b))
+    off = np.linalg.norm(path - (b + t[:, None] * (a - b)), axis=1)
+    assert off.max() < 1.0
+
+
+def test_vessel_extraction_stays_in_the_structure():
+    n = 128
+    i, j = np.mgrid[0:n, 0:n]
+    centre = 64 + 30 * np.sin(j / n * 2 * np.pi)  # a sinuous bright vessel
+    image = np.exp(-((i - centre) ** 2) / 8.0)
+    W = gd.grid.metrics.intensity_potential(image, 1.0, eps=1e-3)
+    start, end = (centre[0, 2], 2.0), (centre[0, n - 3], float(n - 3))
+    U = gd.grid.distance([start], (n, n), cost=W)
+    path = gd.grid.geodesic_path(U, end)
+    rows, cols = path[:, 0], path[:, 1]
+    expected = 64 + 30 * np.sin(cols / n * 2 * np.pi)
+    assert np.abs(rows - expected).max() < 3.0
+
+
+def test_agrees_with_scikit_fmm():
+    skfmm = pytest.importorskip("skfmm")
+    n = 101
+    phi = np.ones((n, n))
+    phi[:, :10] = -1  # a straight front along the grid
+    theirs = skfmm.distance(phi, dx=1.0, order=1)
+    ours = gd.grid.distance([(i, 9.5) for i in range(n)], (n, n), order=1)
+    np.testing.assert_allclose(ours[:, 10:], theirs[:, 10:], atol=1e-9)
