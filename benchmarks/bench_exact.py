@@ -35,7 +35,11 @@ def bench(name, mesh, repeat):
 
     algo = geodesic.PyGeodesicAlgorithmExact(v, f)
     run_pyg = lambda: np.asarray(algo.geodesicDistances(np.array([src], np.int32), None)[0])  # noqa: E731
-    t_ours, t_pyg, d_ours, d_pyg = timed_pair(lambda: solver.distance(src), run_pyg, repeat)
+    try:
+        t_ours, t_pyg, d_ours, d_pyg = timed_pair(lambda: solver.distance(src), run_pyg, repeat)
+    except Exception as exc:  # noqa: BLE001 - report a peer failure and go on
+        print(f"{name:20s} pygeodesic failed: {type(exc).__name__}: {exc}")
+        return
     finite = np.isfinite(d_pyg) & (d_pyg < 1e30)
     diff = float(np.max(np.abs(d_ours[finite] - d_pyg[finite])) / np.max(d_pyg[finite]))
     parts = [f"{name:20s} {mesh.n_faces:7d} F", f"ours/pygeodesic {t_ours / t_pyg:5.2f}",

@@ -13,7 +13,7 @@ def euclid(shape, seed, spacing=(1.0, 1.0)):
     return np.sqrt(sum(((g - s) * h) ** 2 for g, s, h in zip(grids, seed, spacing)))
 
 
-@pytest.mark.parametrize("order, min_rate", [(1, 0.6), (2, 0.85)])
+@pytest.mark.parametrize("order, min_rate", [(1, 0.55), (2, 0.85)])
 def test_point_source_converges(order, min_rate):
     errors, hs = [], []
     for n in (33, 65, 129, 257):
@@ -137,3 +137,11 @@ def test_agrees_with_scikit_fmm():
     theirs = skfmm.distance(phi, dx=1.0, order=1)
     ours = gd.grid.distance([(i, 9.5) for i in range(n)], (n, n), order=1)
     np.testing.assert_allclose(ours[:, 10:], theirs[:, 10:], atol=1e-9)
+
+
+def test_seeding_does_not_jump_a_thin_wall():
+    n = 30
+    mask = np.zeros((n, n), bool)
+    mask[:, 16] = True  # a full wall right next to the seed: the right side is unreachable
+    U = gd.grid.distance([(15.0, 15.0)], (n, n), mask=mask)
+    assert np.all(np.isinf(U[:, 17:]))

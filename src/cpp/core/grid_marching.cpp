@@ -83,6 +83,19 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
             lin += idx[k] * stride[k];
           }
           if (cells2 > o.seed_radius * o.seed_radius + 1e-12 || blocked(lin)) continue;
+          if (o.mask) {  // the straight segment from the seed must not cross an obstacle
+            bool hidden = false;
+            const int steps = static_cast<int>(std::ceil(4 * std::sqrt(cells2))) + 1;
+            for (int t = 1; t <= steps && !hidden; ++t) {
+              std::int64_t cell = 0;
+              for (int k = 0; k < d; ++k) {
+                const double x = s.position[k] + (idx[k] - s.position[k]) * t / steps;
+                cell += std::min<std::int64_t>(o.shape[k] - 1, std::max<std::int64_t>(0, std::llround(x))) * stride[k];
+              }
+              hidden = blocked(cell);
+            }
+            if (hidden) continue;
+          }
           const double u = 0.5 * (wp + W(lin)) * std::sqrt(dist2);
           if (u < r.distance[lin] && u <= o.max_distance) {
             r.distance[lin] = u;

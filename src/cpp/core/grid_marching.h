@@ -20,7 +20,7 @@ struct GridOptions {
   const double* cost = nullptr;        // W per node (> 0), C order; null: W = 1
   const std::uint8_t* mask = nullptr;  // nonzero: obstacle
   int order = 2;                       // 1 or 2
-  double seed_radius = 1.5;            // nodes within this many cells of a seed are set exactly
+  double seed_radius = 3.0;            // nodes within this many cells of a seed (and visible from it) are set exactly
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<std::int64_t> targets;   // stop once all are accepted
 };

@@ -2,7 +2,7 @@
 
 Solves |∇U| = W(x) in physical units (index × spacing): U is the minimal-path (travel-time)
 distance from the seeds for the cost W = 1/speed. Seeds are points in index coordinates (row,
-column[, slice]), fractional allowed: nodes within 1.5 cells of a seed get exact values, so
+column[, slice]), fractional allowed: nodes within 3 cells of a seed get exact values, so
 point sources are not rounded to the grid.
 """
 
@@ -69,7 +69,7 @@ def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed:
 
 def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
               mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None,
-              seed_radius: float = 1.5) -> GridResult:
+              seed_radius: float = 3.0) -> GridResult:
     """Distances and nearest-seed labels on the grid (see `distance`)."""
     where = "grid.propagate"
     shape, sp, pts, w, m = _normalise(seeds, shape, spacing, cost, speed, mask, where)
@@ -93,7 +93,8 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
 
 
 def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
-             mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None) -> np.ndarray:
+             mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None,
+             seed_radius: float = 3.0) -> np.ndarray:
     """Minimal-path distance U on a 2D/3D grid from point ``seeds`` (k, d) in index coordinates.
 
     Parameters
@@ -105,6 +106,9 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
         accepted, falling back to first order where it would break causality).
     targets : index points: stop once they are reached (other nodes may be inf).
     max_distance : nodes beyond it are inf.
+    seed_radius : nodes within this many cells of a seed, and visible from it past obstacles,
+        get the straight distance (W averaged between the seed and the node): a point source is
+        not rounded to the grid, and the larger radius cuts the point-source error of the scheme.
 
     Notes
     -----
@@ -112,4 +116,4 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     discriminants: the causal sorted solve only adds upwind terms). Returns an array of ``shape``.
     """
     return propagate(seeds, shape, spacing, cost=cost, speed=speed, mask=mask, order=order, targets=targets,
-                     max_distance=max_distance).distance
+                     max_distance=max_distance, seed_radius=seed_radius).distance

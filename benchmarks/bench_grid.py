@@ -1,0 +1,84 @@
+"""Grid Fast Marching: geodesia vs scikit-fmm in the same run (2D 1024², 3D 128³).
+
+Point source at the centre: scikit-fmm needs a level set, so it gets phi = |x − p| − r (a small
+disc of radius r = 2 cells, the usual workaround for its missing point sources) and we give it the
+same disc's boundary distances by passing the disc centre as our point seed; errors against the
+exact Euclidean distance beyond the disc. Travel times with a smooth random speed: the error
+against a 2× refined geodesia run. Medians of alternating runs.
+
+    python benchmarks/bench_grid.py
+    python benchmarks/bench_grid.py --smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import scipy.ndimage as ndi
+
+import geodesia as gd
+from _common import machine, timed_pair
+
+
+def euclid(shape, seed):
+    grids = np.meshgrid(*[np.arange(n, dtype=float) for n in shape], indexing="ij")
+    return np.sqrt(sum((g - s) ** 2 for g, s in zip(grids, seed)))
+
+
+def bench_distance(shape, order, repeat):
+    import skfmm
+
+    seed = tuple(n / 2 + 0.3 for n in shape)
+    truth = euclid(shape, seed)
+    r = 2.0
+    phi = truth - r
+    t_ours, t_sk, ours, theirs = timed_pair(lambda: gd.grid.distance([seed], shape, order=order),
+                                           lambda: skfmm.distance(phi, dx=1.0, order=order), repeat)
+    far = truth > r + 2
+    e_ours = np.abs(ours - truth)[far].mean()
+    e_sk = np.abs((theirs + r) - truth)[far].mean()
+    n = np.prod(shape)
+    print(f"distance {'x'.join(map(str, shape)):>11s} order {order}: ours/scikit-fmm {t_ours / t_sk:.2f} "
+          f"({n / t_ours / 1e6:.1f} vs {n / t_sk / 1e6:.1f} M points/s); mean error ours {e_ours:.2e}, scikit-fmm {e_sk:.2e}")
+
+
+def bench_travel_time(shape, order, repeat):
+    import skfmm
+
+    rng = np.random.default_rng(0)
+    speed = 1.0 + 0.5 * ndi.gaussian_filter(rng.normal(size=shape), sigma=max(shape) / 16)
+    speed = np.clip(speed / speed.std() * 0.25 + 1.0, 0.3, None) if speed.std() > 0 else speed
+    seed = tuple(n / 2 + 0.3 for n in shape)
+    r = 2.0
+    phi = euclid(shape, seed) - r
+    t_ours, t_sk, ours, theirs = timed_pair(lambda: gd.grid.distance([seed], shape, speed=speed, order=order),
+                                           lambda: skfmm.travel_time(phi, speed, dx=1.0, order=order), repeat)
+    # Reference: geodesia on the 2× refined grid (speed interpolated), sampled back.
+    fine_shape = tuple(2 * n - 1 for n in shape)
+    fine_speed = ndi.zoom(speed, [f / c for f, c in zip(fine_shape, shape)], order=1)
+    ref = gd.grid.distance([tuple(2 * s for s in seed)], fine_shape, spacing=0.5, speed=fine_speed, order=2)
+    ref = ref[tuple(slice(None, None, 2) for _ in shape)]
+    far = euclid(shape, seed) > r + 2
+    rel = lambda u: float(np.mean(np.abs(u - ref)[far] / ref[far]))  # noqa: E731
+    # scikit-fmm's travel time starts at the disc: add the time to cross it at the seed's speed.
+    theirs_full = theirs + r / speed[tuple(int(round(s)) for s in seed)]
+    print(f"travel time {'x'.join(map(str, shape)):>8s} order {order}: ours/scikit-fmm {t_ours / t_sk:.2f}; "
+          f"mean relative error vs refined: ours {rel(ours):.1e}, scikit-fmm {rel(theirs_full):.1e}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    shapes = [(129, 129)] if args.smoke else [(1024, 1024), (128, 128, 128)]
+    for shape in shapes:
+        for order in (1, 2):
+            bench_distance(shape, order, 1 if args.smoke else args.repeat)
+        bench_travel_time(shape, 2, 1 if args.smoke else args.repeat)
+
+
+if __name__ == "__main__":
+    main()
