@@ -257,6 +257,15 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[em.mesh.faces[3 * f + c]], r.label[em.mesh.faces[3 * f + c]]});
   };
   auto emit_fan = [&](index_t v) {
+    if (!em.single_fan[v]) {  // a bow-tie: the fan list holds one fan only; light every face
+      for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
+        const index_t f = m.vertex_faces[k];
+        int c = 0;
+        while (m.faces[3 * f + c] != v) ++c;
+        emit_fan_face(f, c, 0, em.corner_angle[3 * f + c]);
+      }
+      return;
+    }
     const index_t begin = em.fan_offsets[v], end = em.fan_offsets[v + 1];
     double alpha = 0;
     bool known = in_face[v] >= 0 && em.single_fan[v];
@@ -377,7 +386,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const index_t g = w.half_edge / 3;
     if (w.b0 <= tol * l) relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); });
     if (w.b1 >= l * (1 - tol)) relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); });
-    if (he.degenerate) continue;  // zero-area faces are not crossed
+    // A zero-area face is a slit along A–B: light passes straight onto its two short sides when
+    // the apex lies between A and B; a folded one (apex beyond) is not crossed.
+    if (he.degenerate && !(he.cx > 0 && he.cx < l)) continue;
     // The apex: straight through the interval, or bent at its nearer end (both real paths).
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
@@ -416,9 +427,12 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const double lt = em.half_edges[t].length;
       // Rigid motion into the twin's frame: origin P, x along P -> Q, our face at y < 0.
       const Vec2 u = (1.0 / norm(Q - P)) * (Q - P);
-      const Vec2 third = side == 0 ? B : A;
-      const double sg = cross(u, third - P) < 0 ? 1.0 : -1.0;
+      // Our face lies below the twin's edge; the source is on our side of it (the rays cross the
+      // side once, leaving our face), which also settles zero-area faces.
       const Vec2 rel = w.s - P;
+      const Vec2 third = side == 0 ? B : A;
+      const double side_of_third = cross(u, third - P);
+      const double sg = (he.degenerate ? cross(u, rel) > 0 : side_of_third > 0) ? -1.0 : 1.0;
       Vec2 s{dot(rel, u), sg * cross(u, rel)};
       if (s.y > 0) s.y = 0;  // round-off: the source is never on the entered side
       Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label};
