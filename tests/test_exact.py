@@ -111,8 +111,7 @@ def test_unreachable_unreferenced_and_refusals():
         gd.ExactSolver(gd.TriangleMesh(v, [[0, 1, 2], [1, 2, 3]]))
     with pytest.warns(gd.GeodesiaWarning):
         flat = gd.TriangleMesh(v + [[2, 0, 0]], [[0, 1, 2], [1, 3, 2], [0, 4, 1]])
-    with pytest.warns(gd.GeodesiaWarning, match="zero-area"):
-        d = gd.ExactSolver(flat).distance(2)
+    d = gd.ExactSolver(flat).distance(2)  # a slit face (vertex 1 lies between 0 and 4): crossed
     assert np.all(np.isfinite(d)) and d[4] == pytest.approx(1 + np.sqrt(2))  # 4 hangs on a sliver off vertex 1
 
 

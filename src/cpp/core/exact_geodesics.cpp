@@ -77,7 +77,18 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
       const double cx = (l * l + lac * lac - lbc * lbc) / (2 * l);
       const double cy2 = lac * lac - cx * cx;
       const bool flat = !(cy2 > 1e-24 * l * l);
-      if (flat && i == 0) ++n_degenerate;
+      // Folded zero-area faces (apex beyond the long side's ends) are not crossed: count them.
+      if (flat && i == 0) {
+        const bool folded = [&] {
+          for (int k = 0; k < 3; ++k) {
+            const double a = edge_lengths[m.face_edges[3 * f + k]], b = edge_lengths[m.face_edges[3 * f + (k + 1) % 3]],
+                         c = edge_lengths[m.face_edges[3 * f + (k + 2) % 3]];
+            if (a >= b && a >= c) return std::abs(a - (b + c)) > 1e-9 * a;  // the longest side must be the sum
+          }
+          return false;
+        }();
+        n_degenerate += folded;
+      }
       half_edges[h] = {-1, l, cx, flat ? 0.0 : std::sqrt(cy2), flat};
       const index_t e = m.face_edges[h];
       if (first[e] < 0) {

@@ -54,7 +54,7 @@ class ExactGeodesicMesh {
   std::vector<double> total_angle;      // Θ(v)
   std::vector<char> single_fan;         // the faces around v form one fan (manifold vertex)
   std::vector<double> corner_angle;     // 3 per face
-  std::int64_t n_degenerate = 0;        // zero-area faces (not crossed)
+  std::int64_t n_degenerate = 0;        // folded zero-area faces (not crossed)
 };
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,

@@ -32,8 +32,9 @@ class ExactSolver:
     ----------
     mesh : TriangleMesh
         Edge-manifold and consistently oriented (non-manifold input is refused naming the first
-        bad edge). Zero-area faces are not crossed (with a `GeodesiaWarning`). Boundaries, several
-        components and unreferenced vertices (inf) are fine.
+        bad edge). Zero-area faces are crossed as slits (folded ones, whose apex lies beyond the
+        long side, are not: `GeodesiaWarning`). Bow-tie vertices connect their fans. Boundaries,
+        several components and unreferenced vertices (inf) are fine.
     max_windows : int, optional
         Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
         numerical failure can never hang.
@@ -63,9 +64,8 @@ class ExactSolver:
         self.mesh = mesh
         self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
         if self._em.n_degenerate:
-            warnings.warn(f"ExactSolver: {self._em.n_degenerate} zero-area face(s) are not crossed by shortest paths "
-                          f"(first: face {int(mesh.degenerate_faces[0]) if len(mesh.degenerate_faces) else '?'}); "
-                          "distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
+            warnings.warn(f"ExactSolver: {self._em.n_degenerate} folded zero-area face(s) are not crossed by "
+                          "shortest paths; distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
         self._max_windows = 0 if max_windows is None else int(max_windows)
         self.last_windows = 0
 
