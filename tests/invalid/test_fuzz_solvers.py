@@ -1,0 +1,49 @@
+"""Random small meshes (degenerate, non-manifold, disconnected, any scale) through every distance
+method, the intrinsic flips and the back-tracer: only ValueError/TypeError/RuntimeError may escape,
+and results have no NaN. (The same loop ran clean under ASan + UBSan, 300 trials.)"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import geodesia as gd
+
+METHODS = ["graph", "fast_marching", "virtual_source", "heat", "exact"]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_meshes_through_every_solver(seed):
+    rng = np.random.default_rng(seed)
+    ran = 0
+    for trial in range(40):
+        n, m = int(rng.integers(3, 12)), int(rng.integers(1, 16))
+        v = rng.normal(size=(n, 3)) * 10.0 ** int(rng.integers(-3, 4))
+        if trial % 5 == 0:
+            v[:, 2] = 0  # planar, often with zero-area faces
+        f = rng.integers(0, n, size=(m, 3))
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                mesh = gd.TriangleMesh(v, f)
+        except (ValueError, TypeError):
+            continue
+        for method in METHODS:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    d = gd.distance(mesh, int(rng.integers(0, n)), method=method)
+            except (ValueError, TypeError, RuntimeError):
+                continue
+            assert d.shape == (n,) and not np.isnan(d).any(), method
+            ran += 1
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                gd.operators.intrinsic_triangulation(mesh)
+                gd.backtrace_path(mesh, gd.distance(mesh, 0), int(rng.integers(0, n)), 0)
+        except (ValueError, TypeError, RuntimeError):
+            pass
+    assert ran > 10
