@@ -62,6 +62,10 @@ def _as_vertices(vertices: Any) -> np.ndarray:
     if bad.any():
         i, j = np.argwhere(bad)[0]
         raise MeshError(f"TriangleMesh: vertices[{i}, {j}]={v[i, j]} is not finite")
+    huge = np.abs(v) > 1e150  # squared lengths and areas would overflow to inf
+    if huge.any():
+        i, j = np.argwhere(huge)[0]
+        raise MeshError(f"TriangleMesh: vertices[{i}, {j}]={v[i, j]} is too large (|x| must be <= 1e150)")
     return _readonly(v)
 
 

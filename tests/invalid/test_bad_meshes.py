@@ -23,6 +23,7 @@ BAD = [
     ("empty vertices", np.zeros((0, 3)), F, "empty"),
     ("NaN", [[0, 0, 0], [1, 0, np.nan], [0, 1, 0], [1, 1, 0]], F, r"vertices\[1, 2\]=nan is not finite"),
     ("inf", [[0, 0, 0], [1, 0, 0], [0, np.inf, 0], [1, 1, 0]], F, r"vertices\[2, 1\]=inf"),
+    ("huge", [[0, 0, 0], [1e200, 0, 0], [0, 1, 0], [1, 1, 0]], F, r"vertices\[1, 0\]=1e\+200 is too large"),
     ("faces shape", V, [[0, 1, 2, 3]], r"faces must have shape \(m, 3\)"),
     ("empty faces", V, np.zeros((0, 3), int), "empty"),
     ("float faces", V, np.array(F, float), "integer vertex indices"),
