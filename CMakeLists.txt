@@ -19,6 +19,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/virtual_source.cpp
   src/cpp/core/exact_geodesics.cpp
   src/cpp/core/grid_marching.cpp
+  src/cpp/core/grid_anisotropic.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)

@@ -145,3 +145,49 @@ def test_seeding_does_not_jump_a_thin_wall():
     mask[:, 16] = True  # a full wall right next to the seed: the right side is unreachable
     U = gd.grid.distance([(15.0, 15.0)], (n, n), mask=mask)
     assert np.all(np.isinf(U[:, 17:]))
+
+
+# ---------------------------------------------------------------------- anisotropic metrics
+@pytest.mark.parametrize("H", [[[1.0, 0.9], [0.9, 1.0]], [[10.0, 3.0], [3.0, 1.5]], [[100.0, 0.0], [0.0, 1.0]],
+                               [[1.0, -0.99], [-0.99, 1.0]]])
+def test_selling_decomposition_and_constant_metric(H):
+    from geodesia import _core
+
+    H = np.array(H)
+    D = np.linalg.inv(H)
+    w, e = _core.selling_2d(D[0, 0], D[0, 1], D[1, 1])
+    assert np.all(w >= -1e-14)
+    np.testing.assert_allclose(sum(wi * np.outer(ei, ei) for wi, ei in zip(w, e)), D, rtol=1e-12, atol=1e-14)
+    n, s = 121, (60.3, 60.2)
+    U = gd.grid.distance([s], (n, n), metric=H)
+    X = np.stack(np.mgrid[0:n, 0:n], -1) - s
+    truth = np.sqrt(np.einsum("...i,ij,...j->...", X, H, X))
+    assert np.abs(U - truth).mean() < 0.01 * truth.max()
+
+
+def test_anisotropic_converges_and_identity_matches_isotropic():
+    H = np.array([[4.0, 1.5], [1.5, 1.0]])
+    errs = []
+    for n in (41, 81, 161):
+        s = (n / 2 + 0.3, n / 2 - 0.1)
+        h = 1 / (n - 1)
+        U = gd.grid.distance([s], (n, n), spacing=h, metric=H)
+        X = (np.stack(np.mgrid[0:n, 0:n], -1) - s) * h
+        errs.append(np.abs(U - np.sqrt(np.einsum("...i,ij,...j->...", X, H, X))).mean())
+    assert errs[0] > errs[1] > errs[2]
+    iso = gd.grid.distance([(30.0, 30.0)], (60, 60), order=1)
+    np.testing.assert_allclose(gd.grid.distance([(30.0, 30.0)], (60, 60), metric=np.eye(2)), iso, rtol=1e-12)
+
+
+def test_varying_metric_and_errors():
+    n = 64
+    H = np.zeros((n, n, 2, 2))
+    H[..., 0, 0], H[..., 1, 1] = 1.0, np.linspace(1, 9, n)[None, :]
+    U = gd.grid.distance([(32.0, 32.0)], (n, n), metric=H)
+    assert np.all(np.isfinite(U)) and U[32, 63] > U[63, 32]  # moving along axis 1 costs more
+    with pytest.raises(gd.InputError, match="positive definite"):
+        gd.grid.distance([(1.0, 1.0)], (8, 8), metric=[[1.0, 2.0], [2.0, 1.0]])
+    with pytest.raises(gd.InputError, match="2D"):
+        gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.eye(3))
+    with pytest.raises(gd.InputError, match="not both"):
+        gd.grid.distance([(1.0, 1.0)], (8, 8), metric=np.eye(2), cost=np.ones((8, 8)))

@@ -67,12 +67,30 @@ def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed:
     return shape, sp, pts, w, m
 
 
+def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
+    H = np.asarray(metric, dtype=np.float64)
+    if len(shape) != 2:
+        raise InputError(f"{where}: anisotropic metrics are supported on 2D grids (3D is not implemented yet)")
+    if H.shape not in ((2, 2), shape + (2, 2)):
+        raise InputError(f"{where}: metric must have shape (2, 2) or {shape + (2, 2)}; got {H.shape}")
+    Hs = H.reshape(-1, 2, 2)
+    if not np.all(np.isfinite(Hs)) or np.any(np.abs(Hs[:, 0, 1] - Hs[:, 1, 0]) > 1e-12 * np.abs(Hs).max(axis=(1, 2))):
+        raise InputError(f"{where}: metric tensors must be finite and symmetric")
+    det = Hs[:, 0, 0] * Hs[:, 1, 1] - Hs[:, 0, 1] ** 2
+    bad = (Hs[:, 0, 0] <= 0) | (det <= 0)
+    if bad.any():
+        raise InputError(f"{where}: metric at node {int(np.argmax(bad))} is not positive definite")
+    return np.ascontiguousarray(Hs.ravel())
+
+
 def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
-              mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None,
-              seed_radius: float = 3.0) -> GridResult:
+              metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
+              max_distance: float | None = None, seed_radius: float = 3.0) -> GridResult:
     """Distances and nearest-seed labels on the grid (see `distance`)."""
     where = "grid.propagate"
     shape, sp, pts, w, m = _normalise(seeds, shape, spacing, cost, speed, mask, where)
+    if metric is not None and w is not None:
+        raise InputError(f"{where}: give a metric or a cost/speed, not both")
     if order not in (1, 2):
         raise InputError(f"{where}: order must be 1 or 2; got {order!r}")
     limit = np.inf if max_distance is None else float(max_distance)
@@ -84,6 +102,13 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
         if t.shape[1] != len(shape) or np.any(t < 0) or np.any(t >= np.array(shape)):
             raise InputError(f"{where}: targets must be index points inside the grid of shape {shape}")
         tgt = np.ravel_multi_index(t.T, shape).astype(np.int64)
+    if metric is not None:  # Riemannian: the Selling-stencil scheme (first order, monotone)
+        H = _check_metric(metric, shape, where)
+        dist, labels, accepted, _ = _core.anisotropic_grid_fast_marching(
+            np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32), H,
+            np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
+            float(seed_radius), limit, tgt)
+        return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), 0)
     dist, labels, accepted, fallbacks = _core.grid_fast_marching(
         np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32),
         np.zeros(0) if w is None else np.ascontiguousarray(w.ravel()),
@@ -93,14 +118,17 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
 
 
 def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
-             mask: Any = None, order: int = 2, targets: Any = None, max_distance: float | None = None,
-             seed_radius: float = 3.0) -> np.ndarray:
+             metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
+             max_distance: float | None = None, seed_radius: float = 3.0) -> np.ndarray:
     """Minimal-path distance U on a 2D/3D grid from point ``seeds`` (k, d) in index coordinates.
 
     Parameters
     ----------
     shape : the grid's shape (rows, columns[, slices]); ``spacing``: scalar or per-axis.
     cost : W(x) > 0 per node (|∇U| = W), or ``speed`` = 1/W; default W = 1 (Euclidean distance).
+    metric : a Riemannian metric H(x), (2, 2) or (*shape, 2, 2) SPD tensors (2D): lengths are
+        √(vᵀHv). Solved with Mirebeau's Selling-stencil scheme (monotone and causal for any
+        anisotropy; the mesh triangle update is not); first order; ``order`` is ignored.
     mask : True where the grid is blocked (obstacles: never crossed, distance inf).
     order : 1 (monotone upwind) or 2 (Sethian's second-order upwind, computed when a node is
         accepted, falling back to first order where it would break causality).
@@ -115,5 +143,5 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     O(N log N) in C++ without the GIL; first-order nodes are monotone and causal (no negative
     discriminants: the causal sorted solve only adds upwind terms). Returns an array of ``shape``.
     """
-    return propagate(seeds, shape, spacing, cost=cost, speed=speed, mask=mask, order=order, targets=targets,
-                     max_distance=max_distance, seed_radius=seed_radius).distance
+    return propagate(seeds, shape, spacing, cost=cost, speed=speed, metric=metric, mask=mask, order=order,
+                     targets=targets, max_distance=max_distance, seed_radius=seed_radius).distance
