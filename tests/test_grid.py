@@ -191,3 +191,39 @@ def test_varying_metric_and_errors():
         gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.eye(3))
     with pytest.raises(gd.InputError, match="not both"):
         gd.grid.distance([(1.0, 1.0)], (8, 8), metric=np.eye(2), cost=np.ones((8, 8)))
+
+
+# ---------------------------------------------------------------------- 2D shapes
+def _arm(angle: float, n: int = 160) -> np.ndarray:
+    """Two 60×14 bars joined at a disc: an articulated shape (bent by ``angle`` at the joint)."""
+    i, j = np.mgrid[0:n, 0:n].astype(float)
+    c = np.array([80.0, 80.0])
+    first = (np.abs(i - c[0]) <= 7) & (j >= c[1] - 60) & (j <= c[1])
+    d = np.array([np.sin(angle), np.cos(angle)])  # direction of the second bar
+    rel = np.stack([i - c[0], j - c[1]], -1)
+    along = rel @ d
+    across = np.abs(rel @ np.array([-d[1], d[0]]))
+    second = (along >= 0) & (along <= 60) & (across <= 7)
+    joint = np.hypot(i - c[0], j - c[1]) <= 7
+    return first | second | joint
+
+
+def test_shape_eccentricity_is_articulation_invariant_and_discriminative():
+    straight, bent = _arm(0.0), _arm(np.pi / 3)
+    disc = np.hypot(*(np.mgrid[0:160, 0:160] - 80.0)) <= 45
+    e = [gd.grid.shape_eccentricity(s, n_samples=24) for s in (straight, bent, disc)]
+    h = [gd.eccentricity_histogram(x.values, bins=16) for x in e]
+    assert gd.histogram_distance(h[0], h[1]) < 0.5 * gd.histogram_distance(h[0], h[2])
+    assert gd.retrieve(h[1], [h[2], h[0]])[0] == 1
+    # The eccentricity of the straight bar's centre is about half its length (61 + 60 px).
+    assert e[0].values[80, 80] == pytest.approx(61.0, rel=0.1)
+    assert np.all(np.isinf(e[0].values[~straight]))
+    a = gd.grid.shape_eccentricity(straight, n_samples=24, alpha=2.0)
+    assert np.all(np.isfinite(a.values[straight]))
+
+
+def test_shape_distance_goes_around_the_bend():
+    bent = _arm(np.pi / 2)  # an L
+    d = gd.grid.shape_distance(bent, (80.0, 22.0))
+    tip = (80 + 58, 80)  # the far end of the second bar
+    assert d[tip] > np.hypot(58, 58)  # cannot cut the corner

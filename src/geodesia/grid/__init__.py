@@ -3,5 +3,7 @@
 from . import metrics
 from .marching import GridResult, distance, propagate
 from .paths import geodesic_path
+from .shapes import ShapeEccentricity, shape_distance, shape_eccentricity
 
-__all__ = ["distance", "propagate", "GridResult", "geodesic_path", "metrics"]
+__all__ = ["distance", "propagate", "GridResult", "geodesic_path", "metrics", "shape_distance",
+           "shape_eccentricity", "ShapeEccentricity"]
