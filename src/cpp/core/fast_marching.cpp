@@ -239,14 +239,18 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     if (a_done) consider(da + b, r.label[ia]);
     if (b_done) consider(db + a, r.label[ib]);
     // Mixed-label faces keep edge updates: a planar front between two sources undercuts.
-    if (a_done && b_done && r.label[ia] == r.label[ib]) consider(triangle_update(da, db, a, b, cos_c), r.label[ia]);
+    // A triangle value is at least max(da, db): skip the solve when that cannot beat what we have.
+    if (a_done && b_done && r.label[ia] == r.label[ib] && std::max(da, db) < std::min(best, r.distance[c]))
+      consider(triangle_update(da, db, a, b, cos_c), r.label[ia]);
     if (vt.vertex >= 0) {
       if (state[vt.vertex] == 2) {
         const double dv = r.distance[vt.vertex];
         const index_t lv = r.label[vt.vertex];
         consider(dv + vt.c, lv);  // the unfolded segment C–V' runs inside the strip
-        if (a_done && r.label[ia] == lv) consider(triangle_update(da, dv, vt.c, b, vt.cos_a), lv);
-        if (b_done && r.label[ib] == lv) consider(triangle_update(dv, db, a, vt.c, vt.cos_b), lv);
+        const double cap = std::min(best, r.distance[c]);
+        if (a_done && r.label[ia] == lv && std::max(da, dv) < cap) consider(triangle_update(da, dv, vt.c, b, vt.cos_a), lv);
+        if (b_done && r.label[ib] == lv && std::max(dv, db) < std::min(best, r.distance[c]))
+          consider(triangle_update(dv, db, a, vt.c, vt.cos_b), lv);
       }
     }
     if (best < r.distance[c] && best <= options.max_distance) {
