@@ -11,6 +11,7 @@ from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
 from .paths import backtrace_path, geodesic_path
 from .points import SurfacePoint, SurfacePoints
+from .scale import pairwise_distances
 from .results import Path, PropagationResult
 
 try:
@@ -20,7 +21,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
+    "distance", "pairwise_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
     "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",

@@ -1,0 +1,75 @@
+"""Distance matrices: geodesia's threaded pairwise_distances (1 vs 2 workers) against loops over
+tvb-gdist (exact) and potpourri3d (heat) on the same sources, in the same run.
+
+    python benchmarks/bench_scale.py [mesh] [-n SOURCES]
+    python benchmarks/bench_scale.py --smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+import geodesia as gd
+from _common import MESHES, machine
+from bench_heat import clean
+
+
+def clock(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("mesh", nargs="?", default="fandisk.obj")
+    parser.add_argument("-n", type=int, default=200)
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    if args.smoke:
+        mesh, n = gd.examples.icosphere(3), 20
+    else:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            mesh = gd.load(MESHES / args.mesh)
+        n = args.n
+    v, f = clean(mesh)
+    mesh = gd.TriangleMesh(v, f)
+    sources = np.linspace(0, mesh.n_vertices - 1, n).astype(np.int64)
+    print(f"{mesh.n_vertices} vertices, {n} sources x all vertices")
+    for method in ("exact", "fast_marching", "heat"):
+        t1, D1 = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, workers=1))
+        t2, D2 = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, workers=2))
+        assert np.array_equal(D1, D2)
+        print(f"  {method:14s} 1 worker {t1:7.2f} s, 2 workers {t2:7.2f} s (speed-up {t1 / t2:.2f}), "
+              f"{t2 / n * 1e3:.1f} ms per source")
+    try:
+        import gdist
+
+        t, _ = clock(lambda: [gdist.compute_gdist(v, f.astype(np.int32), source_indices=np.array([s], np.int32))
+                              for s in sources])
+        t_ours, _ = clock(lambda: gd.pairwise_distances(mesh, sources, method="exact", workers=2))
+        print(f"  exact: ours (2 workers) / tvb-gdist loop = {t_ours / t:.2f}")
+    except ImportError:
+        pass
+    try:
+        import potpourri3d as pp3d
+
+        def loop():
+            solver = pp3d.MeshHeatMethodDistanceSolver(v, f)
+            return [solver.compute_distance(int(s)) for s in sources]
+
+        t, _ = clock(loop)
+        t_ours, _ = clock(lambda: gd.pairwise_distances(mesh, sources, method="heat"))
+        print(f"  heat: ours (one factorisation, batched) / potpourri3d loop = {t_ours / t:.2f}")
+    except ImportError:
+        pass
+
+
+if __name__ == "__main__":
+    main()
