@@ -5,7 +5,8 @@ from importlib.metadata import PackageNotFoundError, version as _version
 from . import apps, examples, grid, linalg, operators
 from .apps import (LandmarkIndex, cut_locus, eccentricity, eccentricity_histogram, farthest_point_sampling,
                    fuzzy_geodesic, fuzzy_intersection, geodesic_kernel, histogram_distance, retrieve, voronoi)
-from .distance import ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver, VirtualSourceSolver, distance
+from .distance import (ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver, RegularizedSolver,
+                       VirtualSourceSolver, distance)
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
@@ -23,6 +24,6 @@ __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
     "distance", "pairwise_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
-    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
+    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

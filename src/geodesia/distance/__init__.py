@@ -14,13 +14,15 @@ from .exact import ExactSolver
 from .fast_marching import FastMarchingSolver
 from .graph import GraphSolver
 from .heat import HeatSolver
+from .regularized import RegularizedSolver
 from .virtual_source import VirtualSourceSolver
 
-__all__ = ["distance", "ExactSolver", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "SOLVERS"]
+__all__ = ["distance", "ExactSolver", "GraphSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "SOLVERS"]
 
 # method name -> solver class; each later method family registers itself here.
 SOLVERS: dict[str, type] = {"graph": GraphSolver, "heat": HeatSolver, "fast_marching": FastMarchingSolver,
-                           "virtual_source": VirtualSourceSolver, "exact": ExactSolver}
+                           "virtual_source": VirtualSourceSolver, "exact": ExactSolver,
+                           "regularized": RegularizedSolver}
 
 
 def distance(mesh: TriangleMesh, sources: Any, method: str = "graph", **options: Any) -> np.ndarray:

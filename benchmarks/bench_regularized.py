@@ -1,0 +1,60 @@
+"""Regularized distances (ADMM): iterations, time per source against one heat solve, and error
+against exact distances (our exact solver), on the shared meshes of ≤ 100k faces.
+
+    python benchmarks/bench_regularized.py [meshes...]
+    python benchmarks/bench_regularized.py --smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+import geodesia as gd
+from _common import default_source, machine, mesh_paths
+
+
+def bench(name, mesh, alphas):
+    src = default_source(mesh)
+    exact = gd.ExactSolver(mesh).distance(src)
+    heat = gd.HeatSolver(mesh)
+    t0 = time.perf_counter()
+    dh = heat.distance(src)
+    t_heat = time.perf_counter() - t0
+    ok = np.isfinite(exact)
+    err = lambda d: float(np.mean(np.abs(d[ok] - exact[ok])) / exact[ok].max())  # noqa: E731
+    parts = [f"{name:20s} {mesh.n_faces:7d} F  heat solve {t_heat * 1e3:.1f} ms err {err(dh):.2%}"]
+    for a in alphas:
+        solver = gd.RegularizedSolver(mesh, alpha=a * mesh.diagonal)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            d = solver.distance(src)
+        t = time.perf_counter() - t0
+        parts.append(f"α={a:g}·diag: {solver.last_iterations} it, {t / t_heat:.0f}× heat, err {err(d):.2%}")
+    print("  ".join(parts))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("meshes", nargs="*")
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    if args.smoke:
+        bench("icosphere(3)", gd.examples.icosphere(3), (0.01,))
+        return
+    for path in mesh_paths(args.meshes):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            mesh = gd.load(path)
+        if mesh.n_faces > 100_000 or not mesh.is_edge_manifold or len(mesh.unreferenced_vertices):
+            continue
+        bench(path.name, mesh, (0.0, 0.01, 0.05))
+
+
+if __name__ == "__main__":
+    main()
