@@ -20,6 +20,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/exact_geodesics.cpp
   src/cpp/core/grid_marching.cpp
   src/cpp/core/grid_anisotropic.cpp
+  src/cpp/core/trace_geodesic.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -45,6 +46,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_virtual_source.cpp
   src/cpp/bindings/bind_exact.cpp
   src/cpp/bindings/bind_grid.cpp
+  src/cpp/bindings/bind_trace.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

@@ -130,27 +130,30 @@ def as_points(mesh: "TriangleMesh", points: Any, where: str, name: str = "source
         bary.append(np.zeros(3))
 
     def add_face_points(faces: np.ndarray, b: np.ndarray, label: str) -> None:
-        for j, (f, w) in enumerate(zip(faces, b)):
-            lab = label if len(faces) == 1 else f"{label}[{j}]"
-            if not 0 <= f < mesh.n_faces:
-                raise InputError(f"{where}: {lab} face {f} is out of range for a mesh with {mesh.n_faces} faces")
-            if not np.all(np.isfinite(w)):
-                raise InputError(f"{where}: {lab} barycentric {w.tolist()} is not finite")
-            if w.min() < -_BARY_NEGATIVE_TOL or abs(w.sum() - 1.0) > _BARY_SUM_TOL:
-                raise InputError(
-                    f"{where}: {lab} barycentric {w.tolist()} must be >= 0 and sum to 1 (the point must lie in face {f})"
-                )
-            w = np.clip(w, 0.0, None)
-            w = w / w.sum()
-            corner = int(np.argmax(w))
-            if w[corner] >= 1.0 - _VERTEX_SNAP_TOL:  # exactly at a corner: a vertex point
-                vertex.append(int(mesh.faces[f, corner]))
-                face.append(-1)
-                bary.append(np.zeros(3))
-            else:
-                vertex.append(-1)
-                face.append(int(f))
-                bary.append(w)
+        faces = np.asarray(faces, dtype=np.int64)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+        lab = lambda j: label if len(faces) == 1 else f"{label}[{j}]"  # noqa: E731
+        bad = (faces < 0) | (faces >= mesh.n_faces)
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise InputError(f"{where}: {lab(j)} face {faces[j]} is out of range for a mesh with {mesh.n_faces} faces")
+        bad = ~np.all(np.isfinite(b), axis=1)
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise InputError(f"{where}: {lab(j)} barycentric {b[j].tolist()} is not finite")
+        bad = (b.min(axis=1) < -_BARY_NEGATIVE_TOL) | (np.abs(b.sum(axis=1) - 1.0) > _BARY_SUM_TOL)
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise InputError(f"{where}: {lab(j)} barycentric {b[j].tolist()} must be >= 0 and sum to 1 "
+                             f"(the point must lie in face {faces[j]})")
+        w = np.clip(b, 0.0, None)
+        w /= w.sum(axis=1, keepdims=True)
+        corner = np.argmax(w, axis=1)
+        at_vertex = w[np.arange(len(w)), corner] >= 1.0 - _VERTEX_SNAP_TOL  # exactly at a corner: a vertex
+        verts = np.where(at_vertex, mesh.faces[faces, corner] if len(faces) else faces, -1)
+        vertex.extend(verts.tolist())
+        face.extend(np.where(at_vertex, -1, faces).tolist())
+        bary.extend(np.where(at_vertex[:, None], 0.0, w))
 
     def add(item: Any, label: str) -> None:
         if isinstance(item, SurfacePoint):

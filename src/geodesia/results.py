@@ -8,7 +8,7 @@ import numpy as np
 
 from .points import SurfacePoints
 
-__all__ = ["Path", "PropagationResult"]
+__all__ = ["Path", "PropagationResult", "TraceResult"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,3 +46,16 @@ class PropagationResult:
     distance: np.ndarray
     nearest_source: np.ndarray
     predecessor: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class TraceResult:
+    """A straightest geodesic: ``path`` (a `Path` through every crossing), ``end_point`` (a
+    `SurfacePoint`), ``end_direction`` (unit 3D tangent at the end), ``length`` travelled (less
+    than asked when it ``hit_boundary``)."""
+
+    path: Path
+    end_point: object
+    end_direction: np.ndarray
+    length: float
+    hit_boundary: bool

@@ -12,6 +12,7 @@ void bind_backtrace(nb::module_& m);
 void bind_virtual_source(nb::module_& m);
 void bind_exact(nb::module_& m);
 void bind_grid(nb::module_& m);
+void bind_trace(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -24,4 +25,5 @@ NB_MODULE(_core, m) {
   bind_virtual_source(m);
   bind_exact(m);
   bind_grid(m);
+  bind_trace(m);
 }

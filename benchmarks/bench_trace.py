@@ -1,0 +1,67 @@
+"""Straightest geodesics: geodesia vs potpourri3d's GeodesicTracer, same traces, same run.
+
+200 traces from random face points, random tangent directions, length 0.5 × bounding-box diagonal
+(as in PEERS.md); the time per trace (ratio ours / potpourri3d) and how far the end points differ.
+
+    python benchmarks/bench_trace.py [meshes...]
+    python benchmarks/bench_trace.py --smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+import geodesia as gd
+from _common import machine, mesh_paths
+
+
+def bench(name, mesh, n):
+    import potpourri3d as pp3d
+
+    rng = np.random.default_rng(0)
+    faces = rng.integers(0, mesh.n_faces, n)
+    bary = rng.dirichlet([1, 1, 1], n)
+    normals = mesh.face_normals[faces]
+    dirs = rng.normal(size=(n, 3))
+    dirs -= np.einsum("ij,ij->i", dirs, normals)[:, None] * normals
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    L = 0.5 * mesh.diagonal
+    tracer = pp3d.GeodesicTracer(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+    t0 = time.perf_counter()
+    ends_ours = [gd.trace_geodesic(mesh, gd.SurfacePoint(int(f), b), d, L).path.points[-1]
+                 for f, b, d in zip(faces, bary, dirs)]
+    t_ours = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ends_pp = [np.asarray(tracer.trace_geodesic_from_face(int(f), b, d * L))[-1] for f, b, d in zip(faces, bary, dirs)]
+    t_pp = time.perf_counter() - t0
+    diff = np.linalg.norm(np.array(ends_ours) - np.array(ends_pp), axis=1) / mesh.diagonal
+    print(f"{name:20s} {mesh.n_faces:7d} F  per trace ours {t_ours / n * 1e6:.0f} µs, potpourri3d {t_pp / n * 1e6:.0f} µs "
+          f"(ratio {t_ours / t_pp:.2f}); end points agree within 1e-6·diag on {np.mean(diff < 1e-6):.0%}, "
+          f"median gap {np.median(diff):.1e}·diag")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("meshes", nargs="*")
+    parser.add_argument("-n", type=int, default=200)
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args()
+    print(machine())
+    if args.smoke:
+        bench("icosphere(4)", gd.examples.icosphere(4), 20)
+        return
+    for path in mesh_paths(args.meshes):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gd.GeodesiaWarning)
+            mesh = gd.load(path)
+        if not (mesh.is_manifold and mesh.is_consistently_oriented) or len(mesh.unreferenced_vertices):
+            continue
+        bench(path.name, mesh, args.n)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,49 @@
+// Bindings for straightest geodesics: convert, release the GIL, call; no logic.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+
+#include <stdexcept>
+#include <tuple>
+
+#include "numpy_util.h"
+#include "trace_geodesic.h"
+
+namespace nb = nanobind;
+using geodesia::bindings::to_numpy;
+
+template <class T, int D>
+using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
+
+void bind_trace(nb::module_& m) {
+  m.def(
+      "trace_geodesic",
+      [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t face,
+         Array<double, 1> bary, Array<double, 1> direction, double length, std::int64_t max_steps) {
+        if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
+          throw std::invalid_argument("vertices must be (n, 3)");
+        if (bary.shape(0) != 3 || direction.shape(0) != 3) throw std::invalid_argument("bary and direction need 3 values");
+        geodesia::TraceOptions o;
+        o.length = length;
+        o.max_steps = max_steps;
+        const geodesia::TraceStep start{face, {bary(0), bary(1), bary(2)}};
+        const double dir[3] = {direction(0), direction(1), direction(2)};
+        geodesia::TraceOutput r;
+        {
+          nb::gil_scoped_release release;
+          r = geodesia::trace_geodesic(mesh, vertices.data(), start, dir, o);
+        }
+        const std::size_t k = r.points.size();
+        std::vector<geodesia::index_t> faces(k);
+        std::vector<double> b(3 * k);
+        for (std::size_t i = 0; i < k; ++i) {
+          faces[i] = r.points[i].face;
+          for (int j = 0; j < 3; ++j) b[3 * i + j] = r.points[i].bary[j];
+        }
+        std::vector<double> end_dir(r.end_direction, r.end_direction + 3);
+        return std::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(b), {k, 3}), r.length, r.hit_boundary,
+                               to_numpy(std::move(end_dir)));
+      },
+      nb::arg("mesh"), nb::arg("vertices"), nb::arg("face"), nb::arg("bary"), nb::arg("direction"), nb::arg("length"),
+      nb::arg("max_steps"));
+}

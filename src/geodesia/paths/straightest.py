@@ -1,0 +1,101 @@
+"""Straightest geodesics and the exponential map (Polthier & Schmies, "Straightest geodesics on
+polyhedral surfaces", 1998)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..errors import InputError
+from ..mesh import TriangleMesh
+from ..points import SurfacePoint, SurfacePoints, as_points
+from ..results import Path, TraceResult
+
+__all__ = ["trace_geodesic", "exp_map"]
+
+
+def _start_face(mesh: TriangleMesh, pts, direction: np.ndarray, where: str) -> tuple[int, np.ndarray]:
+    """(face, barycentric) to start from: a face point as is; a vertex in the incident face whose
+    corner wedge contains the direction."""
+    if not pts.is_vertex[0]:
+        return int(pts.face[0]), pts.bary[0]
+    v = int(pts.vertex[0])
+    faces = mesh.vertex_faces(v)
+    if len(faces) == 0:
+        raise InputError(f"{where}: vertex {v} is unreferenced")
+    best, best_score = None, -np.inf
+    for f in faces:
+        c = int(np.flatnonzero(mesh.faces[f] == v)[0])
+        p = mesh.vertices[v]
+        a, b = mesh.vertices[mesh.faces[f, (c + 1) % 3]] - p, mesh.vertices[mesh.faces[f, (c + 2) % 3]] - p
+        n = mesh.face_normals[f]
+        d = direction - (direction @ n) * n
+        # Inside the wedge: d is a non-negative combination of a and b.
+        try:
+            coef = np.linalg.lstsq(np.stack([a, b], 1), d, rcond=None)[0]
+        except np.linalg.LinAlgError:
+            continue
+        score = min(coef) - np.linalg.norm(np.stack([a, b], 1) @ coef - d)
+        if score > best_score:
+            best, best_score = f, score
+    bary = (mesh.faces[best] == v).astype(float)
+    return int(best), bary
+
+
+def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float) -> TraceResult:
+    """Walk ``length`` along the straightest geodesic from ``start`` in ``direction``.
+
+    Parameters
+    ----------
+    start : a vertex or `SurfacePoint`.
+    direction : a 3D vector, projected onto the start face's plane (for a vertex start, the
+        incident face whose corner wedge contains it).
+    length : distance to travel (≥ 0).
+
+    Notes
+    -----
+    Polthier & Schmies 1998, in C++: inside faces the line is straight; crossing an edge the next
+    face is unfolded into the current plane; through a vertex the curve leaves so that the total
+    angle is split in half on both sides (on flat and developable meshes this is the straight
+    unfolded line; at cone points it is their "straightest" choice). Stops at the boundary
+    (``hit_boundary``) and at non-manifold edges. O(faces crossed). Needs consistently
+    oriented faces.
+    """
+    where = "trace_geodesic"
+    if not isinstance(mesh, TriangleMesh):
+        raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+    if not mesh.is_consistently_oriented:
+        raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
+    d = np.asarray(direction, dtype=np.float64).reshape(-1)
+    if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
+        raise InputError(f"{where}: direction must be a non-zero finite 3D vector; got {direction!r}")
+    if not (np.isfinite(length) and length >= 0):
+        raise InputError(f"{where}: length must be >= 0; got {length!r}")
+    pts = as_points(mesh, start, where, name="start")
+    if len(pts) != 1:
+        raise InputError(f"{where}: give one start point")
+    face, bary = _start_face(mesh, pts, d, where)
+    faces, barys, travelled, boundary, end_dir = _core.trace_geodesic(
+        mesh.connectivity, np.ascontiguousarray(mesh.vertices), face, np.ascontiguousarray(bary, dtype=np.float64),
+        d, float(length), 0)
+    sp = SurfacePoints(faces, barys)
+    points = np.einsum("kc,kcd->kd", barys, mesh.vertices[mesh.faces[faces]])
+    points.flags.writeable = False
+    path = Path(points=points, surface_points=sp, length=float(travelled), closed=False)
+    return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), np.asarray(end_dir), float(travelled), bool(boundary))
+
+
+def exp_map(mesh: TriangleMesh, point: Any, tangent_vectors: Any) -> np.ndarray:
+    """exp_p(v) for each 3D tangent vector v (rows): the end of the straightest geodesic of length
+    |v| from ``point`` in direction v, as (k, 3) positions (a zero vector maps to p)."""
+    vs = np.atleast_2d(np.asarray(tangent_vectors, dtype=np.float64))
+    if vs.ndim != 2 or vs.shape[1] != 3:
+        raise InputError(f"exp_map: tangent_vectors must have shape (k, 3); got {np.shape(tangent_vectors)}")
+    base = as_points(mesh, point, "exp_map", name="point").positions(mesh)[0]
+    out = np.empty_like(vs)
+    for i, v in enumerate(vs):
+        n = np.linalg.norm(v)
+        out[i] = base if n == 0 else trace_geodesic(mesh, point, v, n).path.points[-1]
+    return out
