@@ -38,9 +38,14 @@ def bench(name, mesh, n):
     t0 = time.perf_counter()
     ends_pp = [np.asarray(tracer.trace_geodesic_from_face(int(f), b, d * L))[-1] for f, b, d in zip(faces, bary, dirs)]
     t_pp = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    batch = gd.trace_geodesics(mesh, gd.SurfacePoints(faces, bary), dirs, L)
+    t_batch = time.perf_counter() - t0
+    ends_batch = np.einsum("kc,kcd->kd", batch.end_point.barycentric, mesh.vertices[mesh.faces[batch.end_point.faces]])
+    assert np.allclose(ends_batch, np.array(ends_ours), atol=1e-12)
     diff = np.linalg.norm(np.array(ends_ours) - np.array(ends_pp), axis=1) / mesh.diagonal
     print(f"{name:20s} {mesh.n_faces:7d} F  per trace ours {t_ours / n * 1e6:.0f} µs, potpourri3d {t_pp / n * 1e6:.0f} µs "
-          f"(ratio {t_ours / t_pp:.2f}); end points agree within 1e-6·diag on {np.mean(diff < 1e-6):.0%}, "
+          f"(ratio {t_ours / t_pp:.2f}); batched {t_batch / n * 1e6:.0f} µs (ratio {t_batch / t_pp:.2f}); end points agree within 1e-6·diag on {np.mean(diff < 1e-6):.0%}, "
           f"median gap {np.median(diff):.1e}·diag")
 
 

@@ -63,3 +63,20 @@ def test_exp_map_and_errors():
         gd.trace_geodesic(m, 60, [1, 0, 0], -1.0)
     with pytest.raises(ValueError, match="normal"):
         gd.trace_geodesic(m, gd.SurfacePoint(3, [0.3, 0.3, 0.4]), [0, 0, 1], 1.0)
+
+
+def test_batched_traces_match_single_ones():
+    m = gd.examples.icosphere(3)
+    rng = np.random.default_rng(0)
+    faces = rng.integers(0, m.n_faces, 20)
+    bary = rng.dirichlet([1, 1, 1], 20)
+    dirs = rng.normal(size=(20, 3))
+    batch = gd.trace_geodesics(m, gd.SurfacePoints(faces, bary), dirs, 1.0)
+    for i in range(20):
+        single = gd.trace_geodesic(m, gd.SurfacePoint(int(faces[i]), bary[i]), dirs[i], 1.0)
+        np.testing.assert_allclose(batch.end_point[i].position(m), single.path.points[-1], atol=1e-12)
+    p = gd.SurfacePoint(3, [0.2, 0.3, 0.5])
+    v = rng.normal(size=(5, 3)) * 0.3
+    ends = gd.exp_map(m, p, v)
+    for e, vi in zip(ends, v):
+        np.testing.assert_allclose(e, gd.trace_geodesic(m, p, vi, np.linalg.norm(vi)).path.points[-1], atol=1e-12)

@@ -46,4 +46,40 @@ void bind_trace(nb::module_& m) {
       },
       nb::arg("mesh"), nb::arg("vertices"), nb::arg("face"), nb::arg("bary"), nb::arg("direction"), nb::arg("length"),
       nb::arg("max_steps"));
+  m.def(
+      "trace_geodesics",
+      [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, Array<geodesia::index_t, 1> faces,
+         Array<double, 2> bary, Array<double, 2> directions, Array<double, 1> lengths) {
+        const std::size_t k = faces.shape(0);
+        if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
+          throw std::invalid_argument("vertices must be (n, 3)");
+        if (bary.shape(0) != k || bary.shape(1) != 3 || directions.shape(0) != k || directions.shape(1) != 3 ||
+            lengths.shape(0) != k)
+          throw std::invalid_argument("faces (k,), bary (k, 3), directions (k, 3) and lengths (k,) disagree");
+        std::vector<geodesia::index_t> end_face(k);
+        std::vector<double> end_bary(3 * k), end_dir(3 * k), travelled(k);
+        std::vector<std::uint8_t> boundary(k);
+        {
+          nb::gil_scoped_release release;
+          for (std::size_t i = 0; i < k; ++i) {
+            geodesia::TraceOptions o;
+            o.length = lengths(i);
+            const geodesia::TraceStep start{faces(i), {bary(i, 0), bary(i, 1), bary(i, 2)}};
+            const double dir[3] = {directions(i, 0), directions(i, 1), directions(i, 2)};
+            const geodesia::TraceOutput r = geodesia::trace_geodesic(mesh, vertices.data(), start, dir, o);
+            end_face[i] = r.points.back().face;
+            for (int j = 0; j < 3; ++j) {
+              end_bary[3 * i + j] = r.points.back().bary[j];
+              end_dir[3 * i + j] = r.end_direction[j];
+            }
+            travelled[i] = r.length;
+            boundary[i] = r.hit_boundary;
+          }
+        }
+        return std::make_tuple(to_numpy(std::move(end_face)), to_numpy(std::move(end_bary), {k, 3}),
+                               to_numpy(std::move(end_dir), {k, 3}), to_numpy(std::move(travelled)),
+                               to_numpy(std::move(boundary)));
+      },
+      nb::arg("mesh"), nb::arg("vertices"), nb::arg("faces"), nb::arg("bary"), nb::arg("directions"), nb::arg("lengths"),
+      "End points of many straightest geodesics (one C++ loop, GIL released).");
 }

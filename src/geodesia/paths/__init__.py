@@ -12,9 +12,9 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..results import Path
 from .backtrace import backtrace_path
-from .straightest import exp_map, trace_geodesic
+from .straightest import exp_map, trace_geodesic, trace_geodesics
 
-__all__ = ["geodesic_path", "backtrace_path", "trace_geodesic", "exp_map", "PATH_METHODS"]
+__all__ = ["geodesic_path", "backtrace_path", "trace_geodesic", "trace_geodesics", "exp_map", "PATH_METHODS"]
 
 
 def _traced(solver_class):

@@ -13,7 +13,7 @@ from ..mesh import TriangleMesh
 from ..points import SurfacePoint, SurfacePoints, as_points
 from ..results import Path, TraceResult
 
-__all__ = ["trace_geodesic", "exp_map"]
+__all__ = ["trace_geodesic", "trace_geodesics", "exp_map"]
 
 
 def _start_face(mesh: TriangleMesh, pts, direction: np.ndarray, where: str) -> tuple[int, np.ndarray]:
@@ -87,15 +87,49 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
     return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), np.asarray(end_dir), float(travelled), bool(boundary))
 
 
+def trace_geodesics(mesh: TriangleMesh, starts: Any, directions: Any, lengths: Any) -> TraceResult:
+    """Many straightest geodesics in one C++ loop: ``starts`` a `SurfacePoints` batch (or face
+    points), ``directions`` (k, 3), ``lengths`` (k,) or a scalar. Returns a `TraceResult` whose
+    fields are per trace: ``path`` is None, ``end_point`` a `SurfacePoints`, ``end_direction``
+    (k, 3), ``length`` (k,), ``hit_boundary`` (k,)."""
+    where = "trace_geodesics"
+    if not mesh.is_consistently_oriented:
+        raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
+    pts = as_points(mesh, starts, where, name="starts")
+    if pts.is_vertex.any():
+        raise InputError(f"{where}: starts must be face points (use trace_geodesic for vertex starts)")
+    k = len(pts)
+    d = np.ascontiguousarray(np.broadcast_to(np.asarray(directions, dtype=np.float64), (k, 3)))
+    lengths = np.ascontiguousarray(np.broadcast_to(np.asarray(lengths, dtype=np.float64), (k,)))
+    if not np.all(np.isfinite(d)) or np.any(np.linalg.norm(d, axis=1) == 0):
+        raise InputError(f"{where}: directions must be non-zero finite 3D vectors")
+    if not np.all(np.isfinite(lengths)) or np.any(lengths < 0):
+        raise InputError(f"{where}: lengths must be >= 0")
+    faces, bary, end_dir, travelled, boundary = _core.trace_geodesics(
+        mesh.connectivity, np.ascontiguousarray(mesh.vertices), np.ascontiguousarray(pts.face, dtype=np.int32),
+        np.ascontiguousarray(pts.bary), d, lengths)
+    return TraceResult(None, SurfacePoints(faces, bary), end_dir, travelled, boundary.astype(bool))
+
+
 def exp_map(mesh: TriangleMesh, point: Any, tangent_vectors: Any) -> np.ndarray:
     """exp_p(v) for each 3D tangent vector v (rows): the end of the straightest geodesic of length
     |v| from ``point`` in direction v, as (k, 3) positions (a zero vector maps to p)."""
     vs = np.atleast_2d(np.asarray(tangent_vectors, dtype=np.float64))
     if vs.ndim != 2 or vs.shape[1] != 3:
         raise InputError(f"exp_map: tangent_vectors must have shape (k, 3); got {np.shape(tangent_vectors)}")
-    base = as_points(mesh, point, "exp_map", name="point").positions(mesh)[0]
-    out = np.empty_like(vs)
-    for i, v in enumerate(vs):
-        n = np.linalg.norm(v)
-        out[i] = base if n == 0 else trace_geodesic(mesh, point, v, n).path.points[-1]
+    pts = as_points(mesh, point, "exp_map", name="point")
+    base = pts.positions(mesh)[0]
+    out = np.tile(base, (len(vs), 1))
+    norms = np.linalg.norm(vs, axis=1)
+    moving = norms > 0
+    if not moving.any():
+        return out
+    if pts.is_vertex[0]:  # each direction picks its own starting face around the vertex
+        for i in np.flatnonzero(moving):
+            out[i] = trace_geodesic(mesh, point, vs[i], norms[i]).path.points[-1]
+        return out
+    k = int(moving.sum())
+    starts = SurfacePoints(np.full(k, pts.face[0]), np.tile(pts.bary[0], (k, 1)))
+    ends = trace_geodesics(mesh, starts, vs[moving], norms[moving]).end_point
+    out[moving] = np.einsum("kc,kcd->kd", ends.barycentric, mesh.vertices[mesh.faces[ends.faces]])
     return out
