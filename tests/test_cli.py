@@ -67,3 +67,15 @@ def test_errors_are_one_line(mesh_file, tmp_path, argv, message):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("geodesia: error:") and message in lines[0]
     assert "Traceback" not in proc.stderr
+
+
+def test_path_and_pairwise_commands(mesh_file, tmp_path, capsys):
+    out = tmp_path / "p.npy"
+    assert main(["path", str(mesh_file), "-s", "0", "-t", "50", "-o", str(out)]) == 0
+    pts = np.load(out)
+    assert pts.shape[1] == 3 and len(pts) >= 2
+    assert main(["pairwise", str(mesh_file), "--sources", "0,5,9", "--method", "graph", "-o", str(tmp_path / "d.npy")]) == 0
+    D = np.load(tmp_path / "d.npy")
+    assert D.shape == (3, 96)
+    np.testing.assert_allclose(D[1], gd.distance(gd.load(mesh_file), 5))
+    assert "3 x 96" in capsys.readouterr().out

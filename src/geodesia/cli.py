@@ -109,6 +109,45 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_path(args: argparse.Namespace) -> int:
+    from .paths import geodesic_path
+
+    mesh = _load_quietly(args.mesh)
+    t0 = time.perf_counter()
+    path = geodesic_path(mesh, args.source, args.target, method=args.method)
+    seconds = time.perf_counter() - t0
+    print(f"path {args.source} -> {args.target} ({args.method}): length {path.length:.6g}, {len(path)} points; "
+          f"{seconds * 1e3:.1f} ms")
+    if args.output:
+        np.save(args.output, path.points) if args.output.endswith(".npy") else np.savetxt(args.output, path.points)
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_pairwise(args: argparse.Namespace) -> int:
+    from .scale import pairwise_distances
+
+    mesh = _load_quietly(args.mesh)
+    sources = None if args.sources is None else np.array([int(x) for x in args.sources.split(",")])
+    out = args.output if args.output and args.output.endswith(".zarr") else None
+    t0 = time.perf_counter()
+    D = pairwise_distances(mesh, sources, method=args.method, out=out, chunk=args.chunk, workers=args.workers,
+                           max_distance=args.max_distance)
+    seconds = time.perf_counter() - t0
+    shape = D.shape
+    print(f"{args.mesh}: {shape[0]} x {shape[1]} distances ({args.method}) in {seconds:.2f} s")
+    if args.output and out is None:
+        if hasattr(D, "toarray"):  # sparse: store as .npz
+            import scipy.sparse as sparse
+
+            sparse.save_npz(args.output, D)
+        else:
+            np.save(args.output, D)
+    if args.output:
+        print(f"wrote {args.output}")
+    return 0
+
+
 _DEMO_MESHES = {
     "icosphere": lambda: examples.icosphere(4),
     "cylinder": lambda: examples.cylinder(64, 33),
@@ -174,6 +213,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-distance", type=float, default=None)
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
     p.set_defaults(run=_cmd_distance)
+
+    p = sub.add_parser("path", help="a geodesic path between two vertices")
+    p.add_argument("mesh")
+    p.add_argument("--source", "-s", type=int, required=True)
+    p.add_argument("--target", "-t", type=int, required=True)
+    p.add_argument("--method", "-m", default="fast_marching",
+                   choices=["graph", "fast_marching", "heat", "exact"])
+    p.add_argument("--output", "-o", help=".npy or text file of the path's (k, 3) points")
+    p.set_defaults(run=_cmd_path)
+
+    p = sub.add_parser("pairwise", help="a distance matrix (sources x all vertices)")
+    p.add_argument("mesh")
+    p.add_argument("--sources", help="comma-separated vertex indices (default: all vertices)")
+    p.add_argument("--method", "-m", default="exact", choices=sorted(SOLVERS))
+    p.add_argument("--max-distance", type=float, default=None, help="sparse result (.npz) beyond which nothing is stored")
+    p.add_argument("--chunk", type=int, default=64)
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--output", "-o", help=".zarr (resumable), .npy, or .npz with --max-distance")
+    p.set_defaults(run=_cmd_pairwise)
 
     p = sub.add_parser("demo", help="run on a built-in example mesh and write a field and pictures")
     p.add_argument("--mesh", default="icosphere", choices=sorted(_DEMO_MESHES))
