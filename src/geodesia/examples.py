@@ -115,7 +115,7 @@ def obtuse_plane(nx: int = 41, ny: int = 60, *, dx: float = 1.0, dy: float = 0.1
 
     Rows lie dy apart and odd rows are shifted by dx/2 (with extra vertices at both ends, so the
     boundary is straight and the domain convex). With dy ≪ dx every interior triangle has one
-    angle near 180° (about 162° at the default), the case where a plain Fast Marching update
+    angle near 180° (up to about 169° at the default), the case where a plain Fast Marching update
     degrades to Dijkstra. Exact geodesic distance: Euclidean.
     """
     nx, ny = _check_count(nx, 2, "nx"), _check_count(ny, 2, "ny")
