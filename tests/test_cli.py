@@ -79,3 +79,9 @@ def test_path_and_pairwise_commands(mesh_file, tmp_path, capsys):
     assert D.shape == (3, 96)
     np.testing.assert_allclose(D[1], gd.distance(gd.load(mesh_file), 5))
     assert "3 x 96" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("method", ["exact", "heat", "fast_marching", "virtual_source", "regularized", "graph"])
+def test_distance_command_every_method(mesh_file, method, capsys):
+    assert main(["distance", str(mesh_file), "-s", "0", "-m", method]) == 0
+    assert "96 vertices reached" in capsys.readouterr().out

@@ -99,7 +99,8 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     mesh = _load_quietly(args.mesh)
     sources = _parse_sources(args)
     t0 = time.perf_counter()
-    d = distance(mesh, sources, method=args.method, max_distance=args.max_distance)
+    options = {} if args.max_distance is None else {"max_distance": args.max_distance}
+    d = distance(mesh, sources, method=args.method, **options)
     seconds = time.perf_counter() - t0
     print(f"{args.mesh}: {mesh.n_vertices} vertices, {mesh.n_faces} faces; method {args.method}")
     print(_summary(d, seconds))
