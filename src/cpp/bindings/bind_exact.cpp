@@ -8,10 +8,12 @@
 #include <tuple>
 
 #include "exact_geodesics.h"
+#include "exact_path.h"
 #include "numpy_util.h"
 
 namespace nb = nanobind;
 using geodesia::index_t;
+using geodesia::TraceStep;
 using geodesia::bindings::to_numpy;
 
 template <class T, int D>
@@ -48,8 +50,37 @@ void bind_exact(nb::module_& m) {
                r = geodesia::exact_geodesics(em, sources, options);
              }
              return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.windows,
-                                    r.max_queue);
+                                    r.max_queue, to_numpy(std::move(r.in_face)), to_numpy(std::move(r.in_angle)),
+                                    to_numpy(std::move(r.in_sigma)), to_numpy(std::move(r.in_origin)));
            },
            nb::arg("faces"), nb::arg("bary"), nb::arg("labels"), nb::arg("max_distance"), nb::arg("targets"),
-           nb::arg("max_windows"));
+           nb::arg("max_windows"))
+      .def("path",
+           [](const geodesia::ExactGeodesicMesh& em, Array<double, 2> vertices, Array<double, 1> distance,
+              Array<index_t, 1> in_face, Array<double, 1> in_angle, Array<double, 1> in_sigma,
+              Array<index_t, 1> in_origin, index_t target) {
+             const std::size_t n = static_cast<std::size_t>(em.mesh.n_vertices);
+             if (vertices.shape(0) != n || vertices.shape(1) != 3 || distance.shape(0) != n || in_face.shape(0) != n ||
+                 in_angle.shape(0) != n || in_sigma.shape(0) != n || in_origin.shape(0) != n)
+               throw std::invalid_argument("arrival arrays must have one entry per vertex");
+             for (std::size_t i = 0; i < n; ++i)
+               if (in_face(i) < -1 || in_face(i) >= em.mesh.n_faces || in_origin(i) < -1 || in_origin(i) >= em.mesh.n_vertices)
+                 throw std::invalid_argument("arrival arrays are corrupt");
+             std::vector<geodesia::TraceStep> steps;
+             {
+               nb::gil_scoped_release release;
+               steps = geodesia::exact_path(em, vertices.data(), distance.data(), in_face.data(), in_angle.data(),
+                                            in_sigma.data(), in_origin.data(), target);
+             }
+             std::vector<index_t> faces(steps.size());
+             std::vector<double> bary(3 * steps.size());
+             for (std::size_t i = 0; i < steps.size(); ++i) {
+               faces[i] = steps[i].face;
+               for (int j = 0; j < 3; ++j) bary[3 * i + j] = steps[i].bary[j];
+             }
+             const std::size_t k = faces.size();
+             return std::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(bary), {k, 3}));
+           },
+           nb::arg("vertices"), nb::arg("distance"), nb::arg("in_face"), nb::arg("in_angle"), nb::arg("in_sigma"),
+           nb::arg("in_origin"), nb::arg("target"));
 }

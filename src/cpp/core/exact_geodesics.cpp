@@ -31,6 +31,7 @@ struct Window {
   Vec2 s;
   double sigma;
   index_t label;
+  index_t origin;  // the pseudo-source vertex the light comes from, -1 for a source point
 };
 
 inline double window_min(const Window& w) {
@@ -173,20 +174,34 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
   // Where each vertex's best path came from: a face and the direction back along the path, as an
   // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
-  std::vector<index_t> in_face(n, -1);
-  std::vector<double> in_angle(n, 0.0);
+  // With the distance σ at the path's last bend (`in_sigma`) and that bend's vertex (`in_origin`,
+  // -1: the source point), this is all a straight back-trace needs to rebuild the exact path.
+  std::vector<index_t>& in_face = r.in_face;
+  std::vector<double>& in_angle = r.in_angle;
+  in_face.assign(n, -1);
+  in_angle.assign(n, 0.0);
+  r.in_sigma.assign(n, 0.0);
+  r.in_origin.assign(n, -1);
   // `angle` is a callable: the direction is only worked out (atan2) when the value improves.
-  auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& angle) {
+  auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& angle, double sigma,
+                        index_t origin) {
     if (value < d[v] && value <= R) {
+      // A tie within round-off keeps the first arrival's path: a later one may be the same ray
+      // seen through a window that wraps around v, whose recorded direction is meaningless.
+      if (!(value > d[v] - 1e-12 * em.scale)) {
+        in_face[v] = face;
+        in_angle[v] = angle();
+        r.in_sigma[v] = sigma;
+        r.in_origin[v] = origin;
+      }
       d[v] = value;
       r.label[v] = label;
-      in_face[v] = face;
-      in_angle[v] = angle();
       if (em.pseudo_source[v]) queue.emplace(value, ~static_cast<std::int64_t>(v));
     }
   };
-  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0) {
-    relax_with(v, value, label, face, [angle] { return angle; });
+  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0,
+                   double sigma = 0.0, index_t origin = -1) {
+    relax_with(v, value, label, face, [angle] { return angle; }, sigma, origin);
   };
   // The angle of point q (in the frame of half-edge h) seen from corner k of h's face, in the
   // frame of the half-edge leaving that corner (corner at 0, next corner on +x).
@@ -224,7 +239,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   };
   // Windows leaving a point source at position p of face f (given in f's half-edge frames) into
   // the three neighbouring faces, with the source unfolded into each neighbour's frame.
-  auto emit_from_point = [&](index_t f, int corner_or_minus1, const double bary[3], double sigma, index_t label) {
+  auto emit_from_point = [&](index_t f, int corner_or_minus1, const double bary[3], double sigma, index_t label,
+                             index_t origin) {
     // Position of the point in the frame of half-edge 3f + i: corners A = 0, B = (l, 0), C = (cx, cy).
     for (int i = 0; i < 3; ++i) {
       const index_t h = 3 * f + i;
@@ -235,7 +251,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
         // B -> A with the neighbour at y > 0, so our face is at y < 0 there).
         const Vec2 p = bary[i] * Vec2{0, 0} + bary[(i + 1) % 3] * Vec2{he.length, 0} + bary[(i + 2) % 3] * Vec2{he.cx, he.cy};
         const Vec2 s{he.length - p.x, -p.y};
-        push_window({he.twin, 0.0, em.half_edges[he.twin].length, s, sigma, label});
+        push_window({he.twin, 0.0, em.half_edges[he.twin].length, s, sigma, label, origin});
       }
     }
   };
@@ -265,7 +281,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     // v in the twin's frame: the opposite half-edge B -> C has v as its apex at (cx, cy); the
     // twin runs C -> B with our face below.
     const Vec2 s{opp.length - opp.cx, -opp.cy};
-    push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[em.mesh.faces[3 * f + c]], r.label[em.mesh.faces[3 * f + c]]});
+    const index_t v = em.mesh.faces[3 * f + c];
+    push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[v], r.label[v], v});
   };
   auto emit_fan = [&](index_t v) {
     if (!em.single_fan[v]) {  // a bow-tie: the fan list holds one fan only; light every face
@@ -337,8 +354,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const ExactGeodesicMesh::HalfEdge& he = em.half_edges[3 * s.face];
       const Vec2 p = s.bary[1] * Vec2{he.length, 0} + s.bary[2] * Vec2{he.cx, he.cy};
       const Vec2 corners[3] = {{0, 0}, {he.length, 0}, {he.cx, he.cy}};
-      for (int i = 0; i < 3; ++i) relax(m.faces[3 * s.face + i], norm(corners[i] - p), s.label);
-      emit_from_point(s.face, -1, s.bary, 0.0, s.label);
+      for (int i = 0; i < 3; ++i)
+        relax(m.faces[3 * s.face + i], norm(corners[i] - p), s.label, s.face, angle_from(3 * s.face, i, p), 0.0, -1);
+      emit_from_point(s.face, -1, s.bary, 0.0, s.label, -1);
     }
   }
 
@@ -377,8 +395,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
         const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
         const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
         // At B the edge back to v leaves B's frame (B -> C) at B's corner angle; at C it is C -> v: angle 0.
-        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3]);
-        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0);
+        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3], d[v], v);
+        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0, d[v], v);
       }
       emit_fan(v);
       continue;
@@ -395,8 +413,10 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const index_t va = vertex_of(w.half_edge, 0), vb = vertex_of(w.half_edge, 1), vc = vertex_of(w.half_edge, 2);
     // Endpoint vertices lit by the window.
     const index_t g = w.half_edge / 3;
-    if (w.b0 <= tol * l) relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); });
-    if (w.b1 >= l * (1 - tol)) relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); });
+    if (w.b0 <= tol * l)
+      relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); }, w.sigma, w.origin);
+    if (w.b1 >= l * (1 - tol))
+      relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); }, w.sigma, w.origin);
     // A zero-area face is a slit along A–B: light passes straight onto its two short sides when
     // the apex lies between A and B; a folded one (apex beyond) is not crossed.
     if (he.degenerate && !(he.cx > 0 && he.cx < l)) continue;
@@ -404,10 +424,17 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
     if (xc >= w.b0 && xc <= w.b1) {
-      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); });
+      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); }, w.sigma, w.origin);
     } else {
       const Vec2 p{xc < w.b0 ? w.b0 : w.b1, 0};
-      relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return angle_from(w.half_edge, 2, p); });
+      // A path bent at p. At a window end on the edge's vertex it bends there (that vertex is the
+      // path's last bend); elsewhere it is only the final answer when it ties a straight one, so it
+      // is traced back as straight through p to the window's source.
+      const bool at_a = p.x <= tol * l, at_b = p.x >= l * (1 - tol);
+      const index_t bend = at_a ? va : at_b ? vb : w.origin;
+      const double bend_sigma = at_a || at_b ? w.sigma + norm(p - w.s) : w.sigma;
+      relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return angle_from(w.half_edge, 2, p); },
+                 bend_sigma, bend);
     }
     // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
     // this side of it, cross that path and are dominated beyond the crossing.
@@ -446,7 +473,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const double sg = (he.degenerate ? cross(u, rel) > 0 : side_of_third > 0) ? -1.0 : 1.0;
       Vec2 s{dot(rel, u), sg * cross(u, rel)};
       if (s.y > 0) s.y = 0;  // round-off: the source is never on the entered side
-      Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label};
+      Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label, w.origin};
       push_window(child);
     }
   }

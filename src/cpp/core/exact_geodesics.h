@@ -30,6 +30,12 @@ struct ExactResult {
   std::vector<index_t> label;
   std::int64_t windows = 0;      // windows propagated
   std::int64_t max_queue = 0;    // peak queue size
+  // Per vertex, how its shortest path arrives (for `exact_path`): the face and the direction back
+  // along the path (angle in the frame of the face's half-edge leaving the vertex), the distance at
+  // the path's last bend and that bend's vertex (-1: the source point).
+  std::vector<index_t> in_face;
+  std::vector<double> in_angle, in_sigma;
+  std::vector<index_t> in_origin;
 };
 
 // Precomputed half-edge geometry of an edge-manifold, consistently oriented mesh.

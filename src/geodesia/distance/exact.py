@@ -18,8 +18,8 @@ import numpy as np
 from .. import _core
 from ..errors import GeodesiaWarning, InputError, SolverError
 from ..mesh import TriangleMesh
-from ..points import as_points
-from ..results import PropagationResult
+from ..points import SurfacePoints, as_points
+from ..results import Path, PropagationResult
 from ._front import as_target_vertices, check_max_distance
 
 __all__ = ["ExactSolver"]
@@ -68,6 +68,7 @@ class ExactSolver:
                           "shortest paths; distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
         self._max_windows = 0 if max_windows is None else int(max_windows)
         self.last_windows = 0
+        self._last = None
 
     def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
         """Exact distances and nearest-source labels (geodesic Voronoi); ``predecessor`` is -1."""
@@ -94,13 +95,51 @@ class ExactSolver:
         keep = np.array([not (v >= 0 and offsets[v] == offsets[v + 1]) for v in pts.vertex], dtype=bool)
         sp = _surface(self.mesh, pts, keep)
         try:
-            dist, label, windows, _ = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices, self._max_windows)
+            dist, label, windows, _, *arrival = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
+                                                              self._max_windows)
         except RuntimeError as exc:
             raise SolverError(f"{where}: {exc}") from None
         self.last_windows = int(windows)
         for v in lonely:
             dist[v] = 0.0
+        self._last = (pts, dist.copy(), arrival)
         return dist, label
+
+    def path_to(self, target: Any) -> Path:
+        """The exact shortest path from the last query's sources to a vertex ``target``.
+
+        From the target it walks straight back along the recorded arrival direction (a
+        straightest-geodesic trace, straight in the unfolding) to the path's last bend — a saddle
+        or boundary vertex — and on to the source. A face-point target uses its best corner plus
+        the in-face segment (an upper bound there). Call `distance` or `propagate` first.
+        """
+        where = "ExactSolver.path_to"
+        if self._last is None:
+            raise InputError(f"{where}: call distance() or propagate() first")
+        pts, dist, arrival = self._last
+        dst = as_points(self.mesh, target, where, name="target")
+        if len(dst) != 1:
+            raise InputError(f"{where}: give one target")
+        tail = None
+        if dst.is_vertex[0]:
+            v = int(dst.vertex[0])
+        else:
+            corners = self.mesh.faces[dst.face[0]]
+            p = dst.positions(self.mesh)[0]
+            v = int(corners[np.argmin(dist[corners] + np.linalg.norm(self.mesh.vertices[corners] - p, axis=1))])
+            tail = (int(dst.face[0]), dst.bary[0])
+        if not np.isfinite(dist[v]):
+            raise InputError(f"{where}: the target is not reachable from the sources")
+        faces, bary = self._em.path(np.ascontiguousarray(self.mesh.vertices), dist, *arrival, v)
+        faces, bary = faces[::-1], bary[::-1]
+        if tail is not None:
+            faces = np.concatenate([faces, [tail[0]]])
+            bary = np.vstack([bary, tail[1]])
+        sp = SurfacePoints(faces, bary)
+        points = np.einsum("kc,kcd->kd", sp.barycentric, self.mesh.vertices[self.mesh.faces[sp.faces]])
+        points.flags.writeable = False
+        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        return Path(points=points, surface_points=sp, length=length, closed=False)
 
 
 def _surface(mesh: TriangleMesh, pts, keep: np.ndarray):
