@@ -58,6 +58,14 @@ def bench(name, mesh, repeat):
     t_near, t_near_pyg, _, _ = timed_pair(lambda: solver.distance(src, targets=[near]),
                                           lambda: algo.geodesicDistance(src, near), repeat)
     parts.append(f"near pair ours/pygeodesic {t_near / t_near_pyg:.3f}")
+    # The exact path polyline to the farthest vertex (both solvers prebuilt, both stop at the target).
+    far = int(np.argmax(np.where(finite, d_pyg, -np.inf)))
+    t_path, t_path_pyg, ours_path, (pyg_len, pyg_pts) = timed_pair(
+        lambda: (solver.distance(src, targets=[far]), solver.path_to(far))[1],
+        lambda: algo.geodesicDistance(far, src), repeat)
+    pyg_poly = float(np.linalg.norm(np.diff(np.asarray(pyg_pts), axis=0), axis=1).sum())
+    parts.append(f"path ours/pygeodesic {t_path / t_path_pyg:.2f} (length rel err ours "
+                 f"{abs(ours_path.length - d_pyg[far]) / d_pyg[far]:.0e}, pygeodesic {abs(pyg_poly - d_pyg[far]) / d_pyg[far]:.0e})")
     print("  ".join(parts))
 
 

@@ -144,3 +144,92 @@ def test_truck_gets_a_clear_error_not_a_crash():
     m = gd.load(shared_mesh_path("truck.obj"))
     with pytest.raises(gd.MeshError, match="edge"):
         gd.ExactSolver(m)
+
+
+# --- exact shortest polylines -------------------------------------------------------------
+
+def _polyline_checks(m, path, source, target, expected_length):
+    assert path.points[0] == pytest.approx(m.vertices[source], abs=1e-12)
+    assert path.points[-1] == pytest.approx(m.vertices[target], abs=1e-12)
+    assert path.length == pytest.approx(expected_length, rel=1e-9, abs=1e-12)
+    steps = np.linalg.norm(np.diff(path.points, axis=0), axis=1)
+    assert path.length == pytest.approx(steps.sum(), rel=1e-12)
+    # Every point lies on the surface: its face and barycentric coordinates rebuild it.
+    sp = path.surface_points
+    rebuilt = np.einsum("kc,kcd->kd", sp.barycentric, m.vertices[m.faces[sp.faces]])
+    np.testing.assert_allclose(rebuilt, path.points, atol=1e-12)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: gd.examples.plane_with_hole(26),  # bends at the hole's corners
+    lambda: gd.examples.cylinder(24, 9),  # runs along the boundary rim too
+    lambda: gd.examples.cone(24, 6),
+    lambda: gd.examples.plane_grid(12, 12, jitter=0.25, seed=4)])
+def test_exact_paths_have_the_analytic_length(make):
+    m = make()
+    source = 0
+    truth = m.analytic_distance(source)
+    solver = gd.ExactSolver(m)
+    solver.distance(source)
+    for target in range(1, m.n_vertices):
+        _polyline_checks(m, solver.path_to(target), source, target, truth[target])
+
+
+@pytest.mark.parametrize("make", [lambda: gd.examples.icosphere(3), lambda: gd.examples.torus()])
+def test_exact_paths_on_curved_meshes_have_the_exact_length(make):
+    # Rays graze vertices here (symmetric meshes): the straight walks must still land on the bends.
+    m = make()
+    for source in (0, m.n_vertices // 2):
+        solver = gd.ExactSolver(m)
+        d = solver.distance(source)
+        for target in range(m.n_vertices):
+            if target != source:
+                _polyline_checks(m, solver.path_to(target), source, target, d[target])
+
+
+def test_exact_path_bends_only_at_saddle_or_boundary_vertices():
+    m = gd.examples.plane_with_hole(26)
+    solver = gd.ExactSolver(m)
+    solver.distance(0)
+    path = solver.path_to(m.n_vertices - 1)  # the far corner: the path wraps the hole
+    v = path.points
+    turn = np.cross(v[1:-1] - v[:-2], v[2:] - v[1:-1])[:, 2]
+    bends = v[1:-1][np.abs(turn) > 1e-12]
+    corners = {(0.4, 0.4), (0.4, 0.6), (0.6, 0.4), (0.6, 0.6)}
+    assert len(bends) >= 1
+    assert {tuple(np.round(b[:2], 9)) for b in bends} <= corners
+
+
+def test_geodesic_path_exact_method_and_face_point_targets():
+    m = gd.examples.plane_with_hole(26)
+    target = m.n_vertices - 1
+    path = gd.geodesic_path(m, 0, target, method="exact")
+    assert path.length == pytest.approx(m.analytic_distance(0)[target], rel=1e-9)
+    # A face-point target: the path ends on it, no shorter than the straight-line distance.
+    f = m.n_faces // 3
+    point = gd.SurfacePoint(f, np.array([0.2, 0.3, 0.5]))
+    p = gd.geodesic_path(m, 0, point, method="exact")
+    xyz = np.array([0.2, 0.3, 0.5]) @ m.vertices[m.faces[f]]
+    assert p.points[-1] == pytest.approx(xyz, abs=1e-12)
+    assert p.length >= np.linalg.norm(xyz - m.vertices[0]) - 1e-12
+
+
+def test_exact_path_needs_a_query_first_and_a_reachable_target():
+    m = gd.examples.plane_grid(5, 5)
+    solver = gd.ExactSolver(m)
+    with pytest.raises(gd.InputError, match="first"):
+        solver.path_to(3)
+    solver.distance(0, max_distance=0.3)
+    with pytest.raises(gd.InputError, match="not reachable"):
+        solver.path_to(24)
+    with pytest.raises(gd.InputError):
+        solver.path_to(99)
+
+
+def test_exact_paths_on_shared_meshes_match_the_exact_distance():
+    m = gd.load(shared_mesh_path("spot.obj"))
+    solver = gd.ExactSolver(m)
+    d = solver.distance(0)
+    for target in np.random.default_rng(3).choice(m.n_vertices, 40, replace=False):
+        if target:
+            assert solver.path_to(int(target)).length == pytest.approx(d[target], rel=1e-9)

@@ -10,6 +10,7 @@ from ..distance.graph import GraphSolver
 from ..distance.heat import HeatSolver
 from ..errors import InputError
 from ..mesh import TriangleMesh
+from ..points import as_points
 from ..results import Path
 from .backtrace import backtrace_path
 from .straightest import exp_map, trace_geodesic, trace_geodesics
@@ -31,17 +32,28 @@ PATH_METHODS = {
     "graph": lambda mesh, source, target: GraphSolver(mesh).path(source, target),
     "fast_marching": _traced(FastMarchingSolver),
     "heat": _traced(HeatSolver),
-    "exact": _traced(ExactSolver),  # descent of the exact field: not yet the exact polyline
+    "exact": lambda mesh, source, target: _exact_path(mesh, source, target),
 }
+
+
+def _exact_path(mesh: TriangleMesh, source: Any, target: Any) -> Path:
+    """The exact polyline: a propagation that stops once the target's corners are final."""
+    solver = ExactSolver(mesh)
+    dst = as_points(mesh, target, "geodesic_path", name="target")
+    corners = dst.vertex if dst.is_vertex.all() else mesh.faces[dst.face].ravel()
+    solver.distance(source, targets=corners)
+    return solver.path_to(target)
 
 
 def geodesic_path(mesh: TriangleMesh, source: Any, target: Any, method: str = "graph") -> Path:
     """A shortest path from ``source`` to ``target`` (vertex indices or `SurfacePoint`s).
 
     ``method="graph"``: the shortest edge path (Dijkstra), an upper bound of the geodesic.
-    ``"fast_marching"`` / ``"heat"`` / ``"exact"``: the distance field from ``source``
-    back-traced from ``target`` (`backtrace_path`), crossing faces (for "exact", the descent of
-    the exact vertex field: its length is within the interpolation error of the exact distance).
+    ``"fast_marching"`` / ``"heat"``: the distance field from ``source`` back-traced from
+    ``target`` (`backtrace_path`), crossing faces.
+    ``"exact"``: the exact shortest polyline (`ExactSolver.path_to`): straight in the unfolding
+    of every face strip, bending only at saddle or boundary vertices; its length is the exact
+    distance (to round-off) for a vertex target.
     """
     if not isinstance(mesh, TriangleMesh):
         raise InputError(f"geodesic_path: mesh must be a TriangleMesh; got {type(mesh).__name__}")
