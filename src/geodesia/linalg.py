@@ -9,6 +9,7 @@ first available; every `Factor` reports the backend it used.
 from __future__ import annotations
 
 import importlib.util
+import threading
 from typing import Callable
 
 import numpy as np
@@ -67,15 +68,24 @@ def _superlu(a: sp.csc_matrix, n: int) -> Factor:
     return Factor("superlu", n, lu.solve)
 
 
+# cholespy's CSC input path reallocates the index and value buffers it is handed (numpy's memory:
+# a use-after-free under AddressSanitizer); its COO path copies them, so it is the one used. The
+# lock keeps its calls one at a time: its CHOLMOD state is not documented as thread-safe.
+_CHOLESPY_LOCK = threading.Lock()
+
+
 def _cholespy(a: sp.csc_matrix, n: int) -> Factor:
     from cholespy import CholeskySolverD, MatrixType
 
-    a.sort_indices()
-    chol = CholeskySolverD(n, a.indptr.astype(np.int32), a.indices.astype(np.int32), a.data, MatrixType.CSC)
+    coo = a.tocoo()
+    rows, cols, data = coo.row.astype(np.int32), coo.col.astype(np.int32), np.ascontiguousarray(coo.data)
+    with _CHOLESPY_LOCK:
+        chol = CholeskySolverD(n, rows, cols, data, MatrixType.COO)
 
     def solve(b: np.ndarray) -> np.ndarray:
         x = np.empty_like(b)
-        chol.solve(b, x)
+        with _CHOLESPY_LOCK:
+            chol.solve(b, x)
         return x
 
     return Factor("cholespy", n, solve)

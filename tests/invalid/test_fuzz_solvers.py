@@ -1,5 +1,5 @@
 """Random small meshes (degenerate, non-manifold, disconnected, any scale) through every distance
-method, the intrinsic flips and the back-tracer: only ValueError/TypeError/RuntimeError may escape,
+method, the intrinsic flips, the back-tracer and exact paths: only ValueError/TypeError/RuntimeError may escape,
 and results have no NaN. (The same loop ran clean under ASan + UBSan, 300 trials.)"""
 
 from __future__ import annotations
@@ -44,6 +44,16 @@ def test_random_meshes_through_every_solver(seed):
                 warnings.simplefilter("ignore")
                 gd.operators.intrinsic_triangulation(mesh)
                 gd.backtrace_path(mesh, gd.distance(mesh, 0), int(rng.integers(0, n)), 0)
+        except (ValueError, TypeError, RuntimeError):
+            pass
+        try:  # exact polylines to every vertex: finite points on the surface
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                solver = gd.ExactSolver(mesh)
+                d = solver.distance(0)
+            for t in np.flatnonzero(np.isfinite(d)):
+                path = solver.path_to(int(t))
+                assert np.isfinite(path.points).all() and path.length >= 0
         except (ValueError, TypeError, RuntimeError):
             pass
     assert ran >= 5  # most random soups are refused (repeated vertices, duplicates): that is the point
