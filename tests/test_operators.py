@@ -62,7 +62,10 @@ def test_sphere_spectrum_converges_to_l_l_plus_1():
     errors = []
     for k in (2, 3, 4):
         L, M = ops.laplacian(gd.examples.icosphere(k), "cotan")
-        vals = np.sort(sla.eigsh(L.tocsc(), k=9, M=M.tocsc(), sigma=-1e-3, which="LM")[0])
+        # Extra eigenpairs and a fixed start vector: ARPACK can miss members of the 5-fold
+        # cluster otherwise (seen once in CI).
+        v0 = np.random.default_rng(0).normal(size=L.shape[0])
+        vals = np.sort(sla.eigsh(L.tocsc(), k=16, M=M.tocsc(), sigma=-1e-3, which="LM", v0=v0)[0])[:9]
         expected = np.array([0, 2, 2, 2, 6, 6, 6, 6, 6])
         errors.append(np.abs(vals - expected).max())
     assert errors[-1] < 0.05 and errors[0] > errors[1] > errors[2]
