@@ -233,3 +233,15 @@ def test_exact_paths_on_shared_meshes_match_the_exact_distance():
     for target in np.random.default_rng(3).choice(m.n_vertices, 40, replace=False):
         if target:
             assert solver.path_to(int(target)).length == pytest.approx(d[target], rel=1e-9)
+
+
+def test_exact_paths_from_a_face_point_start_on_it():
+    m = gd.examples.plane_with_hole(26)
+    bary = np.array([0.2, 0.3, 0.5])
+    solver = gd.ExactSolver(m)
+    d = solver.distance(gd.SurfacePoint(7, bary))
+    start = bary @ m.vertices[m.faces[7]]
+    for target in range(0, m.n_vertices, 7):
+        path = solver.path_to(target)
+        assert path.points[0] == pytest.approx(start, abs=1e-12)
+        assert path.length == pytest.approx(d[target], rel=1e-12, abs=1e-13)
