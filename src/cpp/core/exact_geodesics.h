@@ -21,7 +21,6 @@ struct ExactSource {
 struct ExactOptions {
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<index_t> targets;   // stop once their distances are final
-  const double* positions = nullptr;  // (n, 3), used only to bound point-to-point queries
   std::int64_t max_windows = 0;   // 0: 400 × n_faces; beyond, std::runtime_error (never hang)
 };
 
