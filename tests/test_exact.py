@@ -245,3 +245,25 @@ def test_exact_paths_from_a_face_point_start_on_it():
         path = solver.path_to(target)
         assert path.points[0] == pytest.approx(start, abs=1e-12)
         assert path.length == pytest.approx(d[target], rel=1e-12, abs=1e-13)
+
+
+@pytest.mark.parametrize("make", [lambda: gd.examples.icosphere(3), lambda: gd.examples.torus(),
+                                  lambda: gd.examples.plane_with_hole(26)])
+def test_point_to_point_pruning_keeps_exact_answers_and_paths(make):
+    # Windows whose nearest point plus the straight distance to the target exceed the graph
+    # distance are dropped: the target's distance and path must stay exact, with far fewer windows.
+    m = make()
+    rng = np.random.default_rng(5)
+    sources = [0, gd.SurfacePoint(11, np.array([0.1, 0.6, 0.3]))]
+    for source in sources:
+        solver = gd.ExactSolver(m)
+        full = solver.distance(source)
+        full_windows = solver.last_windows
+        for target in rng.choice(m.n_vertices, 12, replace=False):
+            d = solver.distance(source, targets=[int(target)])
+            assert d[target] == pytest.approx(full[target], rel=1e-12, abs=1e-14)
+            assert solver.path_to(int(target)).length == pytest.approx(full[target], rel=1e-9, abs=1e-12)
+            assert solver.last_windows <= full_windows
+        mid = int(np.argsort(full)[m.n_vertices // 3])
+        solver.distance(source, targets=[mid])
+        assert solver.last_windows < 0.5 * full_windows

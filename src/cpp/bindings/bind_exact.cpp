@@ -32,7 +32,8 @@ void bind_exact(nb::module_& m) {
       .def_prop_ro("n_degenerate", [](const geodesia::ExactGeodesicMesh& em) { return em.n_degenerate; })
       .def("run",
            [](const geodesia::ExactGeodesicMesh& em, Array<index_t, 1> faces, Array<double, 2> bary,
-              Array<index_t, 1> labels, double max_distance, Array<index_t, 1> targets, std::int64_t max_windows) {
+              Array<index_t, 1> labels, double max_distance, Array<index_t, 1> targets, std::int64_t max_windows,
+              Array<double, 2> positions, Array<double, 1> target_upper) {
              const std::size_t k = faces.shape(0);
              if (bary.shape(0) != k || (k && bary.shape(1) != 3) || labels.shape(0) != k)
                throw std::invalid_argument("source faces (k,), barycentric (k, 3) and labels (k,) disagree");
@@ -44,6 +45,14 @@ void bind_exact(nb::module_& m) {
              options.max_distance = max_distance;
              options.targets.assign(targets.data(), targets.data() + targets.shape(0));
              options.max_windows = max_windows;
+             if (positions.shape(0) != 0) {  // empty: no point-to-point pruning
+               if (positions.shape(0) != static_cast<std::size_t>(em.mesh.n_vertices) || positions.shape(1) != 3)
+                 throw std::invalid_argument("positions must be (n_vertices, 3)");
+               options.positions = positions.data();
+             }
+             if (target_upper.shape(0) != 0 && target_upper.shape(0) != targets.shape(0))
+               throw std::invalid_argument("target_upper must have one entry per target");
+             options.target_upper.assign(target_upper.data(), target_upper.data() + target_upper.shape(0));
              geodesia::ExactResult r;
              {
                nb::gil_scoped_release release;
@@ -54,7 +63,7 @@ void bind_exact(nb::module_& m) {
                                     to_numpy(std::move(r.in_sigma)), to_numpy(std::move(r.in_origin)));
            },
            nb::arg("faces"), nb::arg("bary"), nb::arg("labels"), nb::arg("max_distance"), nb::arg("targets"),
-           nb::arg("max_windows"))
+           nb::arg("max_windows"), nb::arg("positions"), nb::arg("target_upper"))
       .def("path",
            [](const geodesia::ExactGeodesicMesh& em, Array<double, 2> vertices, Array<double, 1> distance,
               Array<index_t, 1> in_face, Array<double, 1> in_angle, Array<double, 1> in_sigma,

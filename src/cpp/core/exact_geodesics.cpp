@@ -221,10 +221,41 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const double margin = tol * em.scale;
     return da > d[va] + w.b1 + margin || db > d[vb] + (l - w.b0) + margin;
   };
+  // Point-to-point queries (at most 8 targets, positions given): a window cannot help a target
+  // when even its nearest point plus the straight 3D distance on to the target — a lower bound of
+  // any path through it — exceeds the target's current (upper-bound) distance.
+  // `target_upper` (say graph distances) gives each target a finite bound from the start.
+  std::vector<std::pair<index_t, double>> bound_targets;  // (target, upper bound of its distance)
+  if (options.positions != nullptr && !options.targets.empty() && options.targets.size() <= 8) {
+    for (std::size_t i = 0; i < options.targets.size(); ++i) {
+      const double upper = i < options.target_upper.size() ? options.target_upper[i] : kInf;
+      bound_targets.emplace_back(options.targets[i], upper >= 0 ? upper : kInf);  // NaN/negative: none
+    }
+  }
+  auto useless_for_targets = [&](const Window& w, double key) {
+    if (bound_targets.empty()) return false;
+    const double* pa = options.positions + 3 * vertex_of(w.half_edge, 0);
+    const double* pb = options.positions + 3 * vertex_of(w.half_edge, 1);
+    const double l = em.half_edges[w.half_edge].length;
+    const double t0 = w.b0 / l, t1 = w.b1 / l;
+    for (const auto& [t, upper] : bound_targets) {
+      const double best = std::min(d[t], upper);
+      if (!(best < kInf)) return false;
+      const double* q = options.positions + 3 * t;
+      // Distance from q to the segment pa + s (pb - pa), s in [t0, t1].
+      double e[3], rel[3], ee = 0, er = 0;
+      for (int i = 0; i < 3; ++i) e[i] = pb[i] - pa[i], rel[i] = q[i] - pa[i], ee += e[i] * e[i], er += e[i] * rel[i];
+      const double s = std::min(std::max(ee > 0 ? er / ee : t0, t0), t1);
+      double gap = 0;
+      for (int i = 0; i < 3; ++i) gap += (rel[i] - s * e[i]) * (rel[i] - s * e[i]);
+      if (key + std::sqrt(gap) <= best + tol * em.scale) return false;
+    }
+    return true;
+  };
   auto push_window = [&](const Window& w) {
     if (!(w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length)) return;
     const double key = window_min(w);
-    if (key > R || dominated(w)) return;
+    if (key > R || dominated(w) || useless_for_targets(w, key)) return;
     std::int64_t id;
     if (!free_ids.empty()) {
       id = free_ids.back();
@@ -404,7 +435,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const Window w = pool[id];
     free_ids.push_back(id);
     if (key > R) break;
-    if (dominated(w)) continue;  // the endpoints improved since it was queued
+    if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
     if (++r.windows > max_windows)
       throw std::runtime_error("exact geodesics: window limit reached (numerical trouble?)");
     const ExactGeodesicMesh::HalfEdge& he = em.half_edges[w.half_edge];

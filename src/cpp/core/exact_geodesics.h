@@ -21,6 +21,8 @@ struct ExactSource {
 struct ExactOptions {
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<index_t> targets;   // stop once their distances are final
+  const double* positions = nullptr;  // (n, 3) matching the edge lengths: prunes windows for targets
+  std::vector<double> target_upper;   // optional, per target: a known path length (upper bound)
   std::int64_t max_windows = 0;   // 0: 400 × n_faces; beyond, std::runtime_error (never hang)
 };
 

@@ -69,6 +69,7 @@ class ExactSolver:
         self._max_windows = 0 if max_windows is None else int(max_windows)
         self.last_windows = 0
         self._last = None
+        self._graph = None
 
     def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
         """Exact distances and nearest-source labels (geodesic Voronoi); ``predecessor`` is -1."""
@@ -95,8 +96,9 @@ class ExactSolver:
         keep = np.array([not (v >= 0 and offsets[v] == offsets[v + 1]) for v in pts.vertex], dtype=bool)
         sp = _surface(self.mesh, pts, keep)
         try:
+            positions, upper = self._target_bounds(pts, target_vertices)
             dist, label, windows, _, *arrival = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
-                                                              self._max_windows)
+                                                              self._max_windows, positions, upper)
         except RuntimeError as exc:
             raise SolverError(f"{where}: {exc}") from None
         self.last_windows = int(windows)
@@ -104,6 +106,18 @@ class ExactSolver:
             dist[v] = 0.0
         self._last = (pts, dist.copy(), arrival)
         return dist, label
+
+    def _target_bounds(self, pts, target_vertices: np.ndarray):
+        """For a few targets: vertex positions (a straight-line lower bound past each window; the
+        edge lengths are the 3D ones) and graph distances (edge paths: upper bounds from the start)."""
+        if not 0 < len(target_vertices) <= 8:
+            return np.empty((0, 3)), np.empty(0)
+        if self._graph is None:
+            from .graph import GraphSolver  # noqa: PLC0415 - only point-to-point queries need it
+
+            self._graph = GraphSolver(self.mesh)
+        upper = self._graph.distance(pts.as_surface_points(self.mesh), targets=target_vertices)[target_vertices]
+        return np.ascontiguousarray(self.mesh.vertices), np.ascontiguousarray(upper, dtype=np.float64)
 
     def path_to(self, target: Any) -> Path:
         """The exact shortest path from the last query's sources to a vertex ``target``.
