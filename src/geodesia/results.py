@@ -31,6 +31,14 @@ class Path:
     def __len__(self) -> int:
         return len(self.points)
 
+    @classmethod
+    def on_surface(cls, mesh, surface_points: SurfacePoints, *, closed: bool = False) -> "Path":
+        """The open polyline through ``surface_points`` of ``mesh``, its length measured in 3D."""
+        points = np.einsum("kc,kcd->kd", surface_points.barycentric, mesh.vertices[mesh.faces[surface_points.faces]])
+        points.flags.writeable = False
+        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+        return cls(points=points, surface_points=surface_points, length=length, closed=closed)
+
 
 @dataclass(frozen=True, eq=False)
 class PropagationResult:

@@ -70,12 +70,6 @@ TracePoint vertex_point(const MeshConnectivity& m, index_t v) {
   return p;
 }
 
-int corner_of(const MeshConnectivity& m, index_t f, index_t v) {
-  for (int i = 0; i < 3; ++i)
-    if (m.faces[3 * f + i] == v) return i;
-  return -1;
-}
-
 // The same point expressed in face g (it lies on the edge shared with its face).
 TracePoint to_face(const MeshConnectivity& m, const TracePoint& p, index_t g) {
   TracePoint q{g, {0, 0, 0}};

@@ -148,6 +148,17 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
   }
 }
 
+double ExactGeodesicMesh::fan_angle(index_t v, index_t f, double beta) const {
+  for (index_t k = fan_offsets[v]; k < fan_offsets[v + 1]; ++k)
+    if (fan_faces[k] == f) return fan_start[k] + beta;
+  return std::nan("");
+}
+
+bool ExactGeodesicMesh::fan_is_open(index_t v) const {
+  const index_t f = fan_faces[fan_offsets[v]];
+  return half_edges[3 * f + corner_of(mesh, f, v)].twin < 0;
+}
+
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
                             const ExactOptions& options) {
   const MeshConnectivity& m = em.mesh;
@@ -319,27 +330,19 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     if (!em.single_fan[v]) {  // a bow-tie: the fan list holds one fan only; light every face
       for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
         const index_t f = m.vertex_faces[k];
-        int c = 0;
-        while (m.faces[3 * f + c] != v) ++c;
+        const int c = corner_of(m, f, v);
         emit_fan_face(f, c, 0, em.corner_angle[3 * f + c]);
       }
       return;
     }
     const index_t begin = em.fan_offsets[v], end = em.fan_offsets[v + 1];
-    double alpha = 0;
-    bool known = in_face[v] >= 0 && em.single_fan[v];
-    if (known) {
-      known = false;
-      for (index_t k = begin; k < end; ++k)
-        if (em.fan_faces[k] == in_face[v]) { alpha = em.fan_start[k] + in_angle[v]; known = true; break; }
-    }
+    const double alpha = in_face[v] >= 0 ? em.fan_angle(v, in_face[v], in_angle[v]) : std::nan("");
+    const bool known = !std::isnan(alpha);
     const double total = em.total_angle[v];
-    const bool boundary = end > begin && em.half_edges[3 * em.fan_faces[begin] + [&] {
-      int c = 0; while (m.faces[3 * em.fan_faces[begin] + c] != v) ++c; return c; }()].twin < 0;
+    const bool boundary = end > begin && em.fan_is_open(v);
     for (index_t k = begin; k < end; ++k) {
       const index_t f = em.fan_faces[k];
-      int c = 0;
-      while (m.faces[3 * f + c] != v) ++c;
+      const int c = corner_of(m, f, v);
       const double lo = em.fan_start[k], hi = lo + em.corner_angle[3 * f + c];
       if (!known) {
         emit_fan_face(f, c, 0, hi - lo);
@@ -421,8 +424,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       // Straight paths along the edges at v (the direction back to v is recorded at u).
       for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
         const index_t f = m.vertex_faces[k];
-        int c = 0;
-        while (m.faces[3 * f + c] != v) ++c;
+        const int c = corner_of(m, f, v);
         const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
         const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
         // At B the edge back to v leaves B's frame (B -> C) at B's corner angle; at C it is C -> v: angle 0.

@@ -62,6 +62,11 @@ class ExactGeodesicMesh {
   std::vector<char> single_fan;         // the faces around v form one fan (manifold vertex)
   std::vector<double> corner_angle;     // 3 per face
   std::int64_t n_degenerate = 0;        // folded zero-area faces (not crossed)
+
+  // The fan angle of the direction at angle beta inside face f at v (NaN when f is not in v's fan).
+  double fan_angle(index_t v, index_t f, double beta) const;
+  // Whether v's fan is open: v lies on the boundary (its first face has no clockwise neighbour).
+  bool fan_is_open(index_t v) const;
 };
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,

@@ -19,26 +19,11 @@ struct FanFrames {
   const ExactGeodesicMesh& em;
   const MeshConnectivity& m;
 
-  int corner(index_t f, index_t v) const {
-    for (int c = 0; c < 3; ++c)
-      if (m.faces[3 * f + c] == v) return c;
-    return -1;
-  }
-  bool boundary(index_t v) const {
-    const index_t f = em.fan_faces[em.fan_offsets[v]];
-    return em.half_edges[3 * f + corner(f, v)].twin < 0;
-  }
-  // The fan angle of direction `beta` inside face f at v.
-  double fan_angle(index_t v, index_t f, double beta) const {
-    for (index_t k = em.fan_offsets[v]; k < em.fan_offsets[v + 1]; ++k)
-      if (em.fan_faces[k] == f) return em.fan_start[k] + beta;
-    return beta;
-  }
   // The fan angle of the edge v -> w (-1 when w is not a neighbour in v's fan).
   double edge_angle(index_t v, index_t w) const {
     for (index_t k = em.fan_offsets[v]; k < em.fan_offsets[v + 1]; ++k) {
       const index_t f = em.fan_faces[k];
-      const int c = corner(f, v);
+      const int c = corner_of(m, f, v);
       if (m.faces[3 * f + (c + 1) % 3] == w) return em.fan_start[k];
       if (m.faces[3 * f + (c + 2) % 3] == w) return em.fan_start[k] + em.corner_angle[3 * f + c];
     }
@@ -48,7 +33,7 @@ struct FanFrames {
   // (atan2 may report a direction along the boundary as -pi instead of pi).
   std::pair<index_t, double> face_of(index_t v, double alpha) const {
     const double total = em.total_angle[v];
-    if (!boundary(v)) {
+    if (!em.fan_is_open(v)) {
       alpha = std::fmod(std::fmod(alpha, total) + total, total);
     } else {
       if (alpha < -1e-9) alpha += 2 * kPi;
@@ -58,11 +43,11 @@ struct FanFrames {
     const index_t begin = em.fan_offsets[v], end = em.fan_offsets[v + 1];
     for (index_t k = begin; k < end; ++k) {
       const index_t h = em.fan_faces[k];
-      const double lo = em.fan_start[k], hi = lo + em.corner_angle[3 * h + corner(h, v)];
+      const double lo = em.fan_start[k], hi = lo + em.corner_angle[3 * h + corner_of(m, h, v)];
       if (alpha >= lo - 1e-12 && alpha <= hi + 1e-12) return {h, std::min(std::max(alpha - lo, 0.0), hi - lo)};
     }
     const index_t last = em.fan_faces[end - 1];
-    return {last, em.corner_angle[3 * last + corner(last, v)]};
+    return {last, em.corner_angle[3 * last + corner_of(m, last, v)]};
   }
 };
 
@@ -84,12 +69,12 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
   auto vertex_step = [&](index_t v) {
     const index_t f = m.vertex_faces[m.vertex_face_offsets[v]];
     TraceStep s{f, {0, 0, 0}};
-    s.bary[fans.corner(f, v)] = 1;
+    s.bary[corner_of(m, f, v)] = 1;
     return s;
   };
   // A straightest trace of `length` from vertex `at`, at angle beta inside face g.
   auto trace_from = [&](index_t at, index_t g, double beta, double length) {
-    const int c = fans.corner(g, at);
+    const int c = corner_of(m, g, at);
     const double* p = vertices + 3 * at;
     const double* q = vertices + 3 * m.faces[3 * g + (c + 1) % 3];
     const double* r = vertices + 3 * m.faces[3 * g + (c + 2) % 3];
@@ -130,13 +115,16 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
     double length = distance[x] - in_sigma[x];
     index_t g = f;
     double beta = in_angle[x];
-    if (em.single_fan[x]) std::tie(g, beta) = fans.face_of(x, fans.fan_angle(x, f, in_angle[x]));
+    if (em.single_fan[x]) {
+      const double alpha = em.fan_angle(x, f, in_angle[x]);
+      if (!std::isnan(alpha)) std::tie(g, beta) = fans.face_of(x, alpha);
+    }
     // A direction along an edge: walk the edge (a trace would graze it), straight on through
     // vertices, until the length is used up or the bend vertex is reached.
     index_t at = x;
     bool arrived = false;
     for (index_t walk = 0; walk < m.n_vertices; ++walk) {
-      const int c = fans.corner(g, at);
+      const int c = corner_of(m, g, at);
       const double theta = em.corner_angle[3 * g + c];
       const index_t q = beta <= 1e-9 ? m.faces[3 * g + (c + 1) % 3]
                         : beta >= theta - 1e-9 ? m.faces[3 * g + (c + 2) % 3] : -1;
@@ -155,7 +143,7 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
       // vertex). The ray grazed q, so which one depends on the side the light passed; keep the
       // continuation that lands on the bend vertex.
       const double half = 0.5 * em.total_angle[q];
-      if (fans.boundary(q)) {
+      if (em.fan_is_open(q)) {
         std::tie(g, beta) = fans.face_of(q, back < half ? back + kPi : back - kPi);
         continue;
       }

@@ -41,6 +41,13 @@ struct MeshConnectivity {
   index_t n_edges() const { return static_cast<index_t>(edges.size() / 2); }
 };
 
+// The corner (0, 1, 2) of face f at vertex v, -1 when v is not on f.
+inline int corner_of(const MeshConnectivity& m, index_t f, index_t v) {
+  for (int i = 0; i < 3; ++i)
+    if (m.faces[3 * f + i] == v) return i;
+  return -1;
+}
+
 // Throws std::invalid_argument when an index is out of [0, n_vertices) or a face repeats a vertex.
 MeshConnectivity build_connectivity(const std::int64_t* faces, std::int64_t n_faces,
                                     std::int64_t n_vertices);

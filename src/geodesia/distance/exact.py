@@ -149,11 +149,7 @@ class ExactSolver:
         if tail is not None:
             faces = np.concatenate([faces, [tail[0]]])
             bary = np.vstack([bary, tail[1]])
-        sp = SurfacePoints(faces, bary)
-        points = np.einsum("kc,kcd->kd", sp.barycentric, self.mesh.vertices[self.mesh.faces[sp.faces]])
-        points.flags.writeable = False
-        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
-        return Path(points=points, surface_points=sp, length=length, closed=False)
+        return Path.on_surface(self.mesh, SurfacePoints(faces, bary))
 
 
 def _surface(mesh: TriangleMesh, pts, keep: np.ndarray):

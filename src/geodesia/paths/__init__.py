@@ -10,7 +10,6 @@ from ..distance.graph import GraphSolver
 from ..distance.heat import HeatSolver
 from ..errors import InputError
 from ..mesh import TriangleMesh
-from ..points import as_points
 from ..results import Path
 from .backtrace import backtrace_path
 from .straightest import exp_map, trace_geodesic, trace_geodesics
@@ -39,9 +38,7 @@ PATH_METHODS = {
 def _exact_path(mesh: TriangleMesh, source: Any, target: Any) -> Path:
     """The exact polyline: a propagation that stops once the target's corners are final."""
     solver = ExactSolver(mesh)
-    dst = as_points(mesh, target, "geodesic_path", name="target")
-    corners = dst.vertex if dst.is_vertex.all() else mesh.faces[dst.face].ravel()
-    solver.distance(source, targets=corners)
+    solver.distance(source, targets=target)  # a face-point target waits for its three corners
     return solver.path_to(target)
 
 

@@ -57,8 +57,4 @@ def backtrace_path(mesh: TriangleMesh, field: Any, target: Any, sources: Any) ->
         0)
     if not reached:
         raise SolverError(f"{where}: the descent stopped in a local minimum of the field before reaching a source")
-    sp = SurfacePoints(faces[::-1], bary[::-1])
-    points = np.einsum("kc,kcd->kd", sp.barycentric, mesh.vertices[mesh.faces[sp.faces]])
-    points.flags.writeable = False
-    length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
-    return Path(points=points, surface_points=sp, length=length, closed=False)
+    return Path.on_surface(mesh, SurfacePoints(faces[::-1], bary[::-1]))
