@@ -102,3 +102,10 @@ def check_edge_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.
         e = int(np.argmax(bad))
         raise InputError(f"{where}: edge_lengths[{e}]={lengths[e]} must be finite and >= 0")
     return lengths
+
+
+def front_args(mesh: TriangleMesh, sources: Any, max_distance: Any, targets: Any, heuristic: Any, where: str):
+    """The arguments every C++ vertex front takes after its own: seeds, limit, targets, heuristic."""
+    pts = as_points(mesh, sources, where)
+    return (*corner_seeds(mesh, pts), check_max_distance(max_distance, where),
+            as_target_vertices(mesh, targets, where), *heuristic_args(mesh, heuristic, targets, where))

@@ -16,10 +16,9 @@ import numpy as np
 from .. import _core
 from ..errors import InputError
 from ..mesh import TriangleMesh
-from ..points import as_points
 from ..results import PropagationResult
 from .graph import _value_at
-from ._front import as_target_vertices, check_edge_lengths, check_max_distance, corner_seeds, heuristic_args
+from ._front import check_edge_lengths, front_args
 
 __all__ = ["FastMarchingSolver"]
 
@@ -100,10 +99,6 @@ class FastMarchingSolver:
         return _value_at(self.mesh, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        pts = as_points(self.mesh, sources, where)
-        limit = check_max_distance(max_distance, where)
-        target_vertices = as_target_vertices(self.mesh, targets, where)
-        guide = heuristic_args(self.mesh, heuristic, targets, where)
-        dist, label, visited = self._fm.run(*corner_seeds(self.mesh, pts), limit, target_vertices, *guide)
+        dist, label, visited = self._fm.run(*front_args(self.mesh, sources, max_distance, targets, heuristic, where))
         self.last_visited = int(visited)
         return dist, label

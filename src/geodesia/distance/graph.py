@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import as_target_vertices, check_edge_lengths, check_max_distance, corner_seeds, heuristic_args
+from ._front import check_edge_lengths, front_args
 
 __all__ = ["GraphSolver"]
 
@@ -85,11 +85,8 @@ class GraphSolver:
         return _value_at(self.mesh, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        pts = as_points(self.mesh, sources, where)
-        limit = check_max_distance(max_distance, where)
-        target_vertices = as_target_vertices(self.mesh, targets, where)
-        guide = heuristic_args(self.mesh, heuristic, targets, where)
-        dist, pred, label, settled = self._graph.dijkstra(*corner_seeds(self.mesh, pts), limit, target_vertices, *guide)
+        args = front_args(self.mesh, sources, max_distance, targets, heuristic, where)
+        dist, pred, label, settled = self._graph.dijkstra(*args)
         self.last_visited = int(settled)
         return dist, pred, label
 
