@@ -22,6 +22,8 @@ add_library(geodesia_core STATIC
   src/cpp/core/grid_anisotropic.cpp
   src/cpp/core/trace_geodesic.cpp
   src/cpp/core/exact_path.cpp
+  src/cpp/core/signpost_triangulation.cpp
+  src/cpp/core/flip_geodesics.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -48,6 +50,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_exact.cpp
   src/cpp/bindings/bind_grid.cpp
   src/cpp/bindings/bind_trace.cpp
+  src/cpp/bindings/bind_flip.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

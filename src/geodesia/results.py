@@ -8,7 +8,7 @@ import numpy as np
 
 from .points import SurfacePoints
 
-__all__ = ["Path", "PropagationResult", "TraceResult"]
+__all__ = ["Path", "ShortenedPath", "PropagationResult", "TraceResult"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,6 +38,24 @@ class Path:
         points.flags.writeable = False
         length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
         return cls(points=points, surface_points=surface_points, length=length, closed=closed)
+
+
+@dataclass(frozen=True, eq=False)
+class ShortenedPath(Path):
+    """A `Path` made locally shortest by an iterative method (FlipOut, path correction).
+
+    Attributes
+    ----------
+    vertices : mesh vertices the curve passes through, in order (FlipOut: its intrinsic edge
+        path's vertices, endpoints included; correction: the vertices it still touches).
+    max_bend : the largest remaining π − (smaller angle) at a free joint, in radians; 0 when
+        the curve is straight everywhere it is allowed to move.
+    iterations : wedges straightened (FlipOut) or correction passes.
+    """
+
+    vertices: np.ndarray = None
+    max_bend: float = 0.0
+    iterations: int = 0
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,5 +1,5 @@
 """Random small meshes (degenerate, non-manifold, disconnected, any scale) through every distance
-method, the intrinsic flips, the back-tracer and exact paths: only ValueError/TypeError/RuntimeError may escape,
+method, the intrinsic flips, the back-tracer, exact paths and FlipOut: only ValueError/TypeError/RuntimeError may escape,
 and results have no NaN. (The same loop ran clean under ASan + UBSan, 300 trials.)"""
 
 from __future__ import annotations
@@ -54,6 +54,17 @@ def test_random_meshes_through_every_solver(seed):
             for t in np.flatnonzero(np.isfinite(d)):
                 path = solver.path_to(int(t))
                 assert np.isfinite(path.points).all() and path.length >= 0
+        except (ValueError, TypeError, RuntimeError):
+            pass
+        try:  # FlipOut paths and loops between random vertices: finite, never shorter than exact
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                flip = gd.FlipGeodesicSolver(mesh)
+                exact = gd.ExactSolver(mesh).distance(0)
+                for t in np.flatnonzero(np.isfinite(exact))[1:4]:
+                    p = flip.path(0, int(t))
+                    assert np.isfinite(p.points).all() and p.length >= exact[t] * (1 - 1e-9)
+                flip.loop([int(x) for x in rng.integers(0, n, 3)])
         except (ValueError, TypeError, RuntimeError):
             pass
     assert ran >= 5  # most random soups are refused (repeated vertices, duplicates): that is the point

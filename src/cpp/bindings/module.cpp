@@ -13,6 +13,7 @@ void bind_virtual_source(nb::module_& m);
 void bind_exact(nb::module_& m);
 void bind_grid(nb::module_& m);
 void bind_trace(nb::module_& m);
+void bind_flip(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -26,4 +27,5 @@ NB_MODULE(_core, m) {
   bind_exact(m);
   bind_grid(m);
   bind_trace(m);
+  bind_flip(m);
 }

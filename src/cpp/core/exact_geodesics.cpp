@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dary_heap.h"
+#include "plane_geometry.h"
 #include "require.h"
 
 namespace geodesia {
@@ -13,15 +14,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTwoPi = 6.283185307179586;
 
-struct Vec2 {
-  double x, y;
-};
-inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
-inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
-inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
-inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
 // A window on half-edge h: the interval [b0, b1] of its edge (A at 0, B at length) lit by the
 // (pseudo-)source s (sy ≤ 0, on the far side from the face it enters) at distance sigma.

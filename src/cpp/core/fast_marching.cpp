@@ -4,30 +4,13 @@
 #include <cmath>
 
 #include "indexed_heap.h"
+#include "plane_geometry.h"
 #include "require.h"
 
 namespace geodesia {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct Vec2 {
-  double x, y;
-};
-inline Vec2 operator-(Vec2 p, Vec2 q) { return {p.x - q.x, p.y - q.y}; }
-inline double cross(Vec2 p, Vec2 q) { return p.x * q.y - p.y * q.x; }
-inline double norm(Vec2 p) { return std::hypot(p.x, p.y); }
-
-// Third corner of a triangle on the left of the directed segment p -> r, at distances
-// dp from p and dr from r (law of cosines in the frame of p -> r).
-Vec2 place_left(Vec2 p, Vec2 r, double dp, double dr) {
-  const Vec2 e = r - p;
-  const double l = norm(e);
-  const double x = (l * l + dp * dp - dr * dr) / (2 * l);
-  const double y = std::sqrt(std::max(dp * dp - x * x, 0.0));
-  const Vec2 u{e.x / l, e.y / l};
-  return {p.x + x * u.x - y * u.y, p.y + x * u.y + y * u.x};
-}
 
 inline double clamp_cos(double c) { return std::max(-1.0, std::min(1.0, c)); }
 

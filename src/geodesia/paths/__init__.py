@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from ..distance.exact import ExactSolver
 from ..distance.fast_marching import FastMarchingSolver
 from ..distance.graph import GraphSolver
@@ -12,9 +14,11 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..results import Path
 from .backtrace import backtrace_path
+from .flip import FlipGeodesicSolver, edge_path_along, flip_geodesic
 from .straightest import exp_map, trace_geodesic, trace_geodesics
 
-__all__ = ["geodesic_path", "backtrace_path", "trace_geodesic", "trace_geodesics", "exp_map", "PATH_METHODS"]
+__all__ = ["geodesic_path", "backtrace_path", "trace_geodesic", "trace_geodesics", "exp_map", "FlipGeodesicSolver",
+           "flip_geodesic", "edge_path_along", "PATH_METHODS"]
 
 
 def _traced(solver_class):
@@ -32,6 +36,7 @@ PATH_METHODS = {
     "fast_marching": _traced(FastMarchingSolver),
     "heat": _traced(HeatSolver),
     "exact": lambda mesh, source, target: _exact_path(mesh, source, target),
+    "flip": lambda mesh, source, target: _flip_path(mesh, source, target),
 }
 
 
@@ -42,12 +47,30 @@ def _exact_path(mesh: TriangleMesh, source: Any, target: Any) -> Path:
     return solver.path_to(target)
 
 
+def _vertex(mesh: TriangleMesh, v: Any, name: str) -> int:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise InputError(f"geodesic_path(method='flip'): {name} must be a vertex index; got {v!r}")
+    if not 0 <= int(v) < mesh.n_vertices:
+        raise InputError(f"geodesic_path: {name} vertex {int(v)} is out of range [0, {mesh.n_vertices})")
+    return int(v)
+
+
+def _flip_path(mesh: TriangleMesh, source: Any, target: Any) -> Path:
+    """FlipOut started from the exact path's strip: the globally shortest geodesic, as intrinsic edges."""
+    s, t = _vertex(mesh, source, "source"), _vertex(mesh, target, "target")
+    if s == t:
+        return GraphSolver(mesh).path(s, t)
+    return FlipGeodesicSolver(mesh).path(s, t, start="exact")
+
+
 def geodesic_path(mesh: TriangleMesh, source: Any, target: Any, method: str = "graph") -> Path:
     """A shortest path from ``source`` to ``target`` (vertex indices or `SurfacePoint`s).
 
     ``method="graph"``: the shortest edge path (Dijkstra), an upper bound of the geodesic.
     ``"fast_marching"`` / ``"heat"``: the distance field from ``source`` back-traced from
     ``target`` (`backtrace_path`), crossing faces.
+    ``"flip"``: FlipOut (`FlipGeodesicSolver.path` with ``start="exact"``; vertex endpoints): the
+    exact path's strip shortened by edge flips, so the globally shortest geodesic.
     ``"exact"``: the exact shortest polyline (`ExactSolver.path_to`): straight in the unfolding
     of every face strip, bending only at saddle or boundary vertices; its length is the exact
     distance (to round-off) for a vertex target.

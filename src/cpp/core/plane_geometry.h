@@ -1,0 +1,30 @@
+// 2D vectors for triangles laid out in the plane (unfoldings), shared by the propagation and
+// tracing code.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+namespace geodesia {
+
+struct Vec2 {
+  double x, y;
+};
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+
+// Third corner of a triangle on the left of the directed segment p -> r, at distances
+// dp from p and dr from r (law of cosines in the frame of p -> r).
+inline Vec2 place_left(Vec2 p, Vec2 r, double dp, double dr) {
+  const Vec2 e = r - p;
+  const double l = norm(e);
+  const double x = (l * l + dp * dp - dr * dr) / (2 * l);
+  const double y = std::sqrt(std::max(dp * dp - x * x, 0.0));
+  const Vec2 u{e.x / l, e.y / l};
+  return {p.x + x * u.x - y * u.y, p.y + x * u.y + y * u.x};
+}
+
+}  // namespace geodesia

@@ -1,0 +1,94 @@
+// An intrinsic triangulation that remembers where it lies on the input surface (Sharp, Soliman &
+// Crane 2019, "Navigating Intrinsic Triangulations"): halfedge connectivity changed by intrinsic
+// edge flips, edge lengths, and per halfedge a *signpost*, the direction of the edge at its origin
+// as an angle in [0, Θ_v) of the origin's angular coordinate. Flips never move vertices or change
+// Θ_v, so that coordinate is the input's; an intrinsic edge is found on the input surface by
+// walking a straight line from its origin in the signpost's direction for its length.
+//
+// Halfedges 2e and 2e + 1 are the two sides of edge e; a boundary edge's outer side has face -1.
+// (The slot-based IntrinsicTriangulation serves the Laplacian, which needs no correspondence.)
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "mesh_connectivity.h"
+
+namespace geodesia {
+
+// A point of the input surface: input face and barycentric coordinates in that face's corner order.
+struct InputPoint {
+  index_t face;
+  double bary[3];
+};
+
+class SignpostTriangulation {
+ public:
+  // Requires a consistently oriented, edge- and vertex-manifold mesh, positive edge lengths (one
+  // per mesh edge) and triangles that satisfy the strict triangle inequality. Unreferenced
+  // vertices are kept, isolated.
+  SignpostTriangulation(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths);
+
+  index_t n_vertices() const { return static_cast<index_t>(total_angle_.size()); }
+  index_t n_edges() const { return static_cast<index_t>(length_.size()); }
+  static index_t twin(index_t h) { return h ^ 1; }
+  static index_t edge(index_t h) { return h >> 1; }
+  index_t next(index_t h) const { return next_[h]; }
+  index_t prev(index_t h) const { return next_[next_[h]]; }  // interior halfedges only
+  index_t origin(index_t h) const { return origin_[h]; }
+  index_t dest(index_t h) const { return origin_[h ^ 1]; }
+  index_t face(index_t h) const { return face_[h]; }
+  double length(index_t e) const { return length_[e]; }
+  double signpost(index_t h) const { return signpost_[h]; }
+  double total_angle(index_t v) const { return total_angle_[v]; }
+  bool on_boundary(index_t v) const { return on_boundary_[v]; }
+  bool is_input_edge(index_t e) const { return input_edge_[e]; }
+  // An outgoing halfedge with a face (the angle-0 one on the boundary); -1 for unreferenced vertices.
+  index_t vertex_halfedge(index_t v) const { return vertex_halfedge_[v]; }
+  // The next outgoing halfedge counter-clockwise about origin(h); -1 after the boundary one.
+  index_t ccw(index_t h) const { return face_[h] < 0 ? -1 : twin(prev(h)); }
+  // The interior angle of face(h) at origin(h).
+  double corner_angle(index_t h) const;
+  // The halfedge from a to b, -1 when none (meaningful while no flip has made parallel edges).
+  index_t find_halfedge(index_t a, index_t b) const;
+
+  // Flips interior edge e inside its quad. False (and nothing changes) when e is a boundary edge,
+  // its two faces coincide, an endpoint would keep a single edge, or the quad is not strictly
+  // convex (either new triangle would have less than `tolerance` times the quad's area).
+  bool flip(index_t e, double tolerance = 1e-8);
+
+  // Undo log: every flip after checkpoint() can be rolled back, restoring the state exactly.
+  void checkpoint();
+  void rollback();
+
+  // The intrinsic edge h on the input surface: origin, every input-edge crossing, destination.
+  // `reached` is false when the straight walk did not arrive next to the destination.
+  std::vector<InputPoint> trace_to_input(index_t h, bool* reached) const;
+  // A vertex as an input point (in some incident face).
+  InputPoint input_vertex(index_t v) const;
+
+ private:
+  struct Undo {
+    index_t e, i, j, vh_i, vh_j;
+    index_t next[6], face[6], origin[2];
+    double signpost[2], length;
+    bool input_edge;
+  };
+  double wrap(index_t v, double angle) const;
+  void walk_input(index_t v, double angle, double distance, index_t target, std::vector<InputPoint>& out,
+                  bool* reached) const;
+
+  std::vector<index_t> next_, origin_, face_, vertex_halfedge_;
+  std::vector<double> length_, signpost_, total_angle_;
+  std::vector<char> on_boundary_, input_edge_;
+  std::vector<Undo> undo_;
+  bool logging_ = false;
+  // The input mesh, frozen: connectivity, lengths, the slot of each halfedge's origin in its face.
+  std::vector<index_t> in_next_, in_origin_, in_face_, in_ref_;
+  std::vector<signed char> in_slot_;
+  std::vector<double> in_length_;
+};
+
+// Angle between sides a and b of a triangle whose third side is c (stable half-angle formula).
+double triangle_angle(double a, double b, double c);
+
+}  // namespace geodesia
