@@ -24,6 +24,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/exact_path.cpp
   src/cpp/core/signpost_triangulation.cpp
   src/cpp/core/flip_geodesics.cpp
+  src/cpp/core/path_correction.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)

@@ -10,7 +10,7 @@ from .distance import (ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver,
 from .errors import GeodesiaError, GeodesiaWarning, InputError, MeshError, SolverError
 from .io import load, save, save_field
 from .mesh import TriangleMesh, VertexType
-from .paths import (FlipGeodesicSolver, backtrace_path, edge_path_along, exp_map, flip_geodesic, geodesic_path,
+from .paths import (FlipGeodesicSolver, backtrace_path, correct_path, edge_path_along, exp_map, flip_geodesic, geodesic_path,
                     trace_geodesic, trace_geodesics)
 from .points import SurfacePoint, SurfacePoints
 from .scale import pairwise_distances
@@ -25,6 +25,6 @@ __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
     "distance", "pairwise_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
-    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "ShortenedPath", "trace_geodesic", "trace_geodesics", "exp_map", "TraceResult", "load", "save", "save_field", "examples",
+    "geodesic_kernel", "cut_locus", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "ShortenedPath", "correct_path", "trace_geodesic", "trace_geodesics", "exp_map", "TraceResult", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

@@ -1,5 +1,5 @@
 """Random small meshes (degenerate, non-manifold, disconnected, any scale) through every distance
-method, the intrinsic flips, the back-tracer, exact paths and FlipOut: only ValueError/TypeError/RuntimeError may escape,
+method, the intrinsic flips, the back-tracer, exact paths, FlipOut and path correction: only ValueError/TypeError/RuntimeError may escape,
 and results have no NaN. (The same loop ran clean under ASan + UBSan, 300 trials.)"""
 
 from __future__ import annotations
@@ -65,6 +65,9 @@ def test_random_meshes_through_every_solver(seed):
                     p = flip.path(0, int(t))
                     assert np.isfinite(p.points).all() and p.length >= exact[t] * (1 - 1e-9)
                 flip.loop([int(x) for x in rng.integers(0, n, 3)])
+                for t in np.flatnonzero(np.isfinite(exact))[1:3]:  # path correction of graph paths
+                    c = gd.correct_path(mesh, gd.geodesic_path(mesh, 0, int(t)))
+                    assert np.isfinite(c.points).all() and c.length >= exact[t] * (1 - 1e-9)
         except (ValueError, TypeError, RuntimeError):
             pass
     assert ran >= 5  # most random soups are refused (repeated vertices, duplicates): that is the point

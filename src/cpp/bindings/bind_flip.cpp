@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "flip_geodesics.h"
+#include "path_correction.h"
 #include "numpy_util.h"
 
 namespace nb = nanobind;
@@ -23,6 +24,18 @@ struct FlipCore {
   std::unique_ptr<geodesia::SignpostTriangulation> tri;
   std::mutex lock;
 };
+
+// Surface points as (faces (k,), barycentric (k, 3)) arrays.
+nb::tuple points_to_numpy(const std::vector<geodesia::InputPoint>& points) {
+  const std::size_t k = points.size();
+  std::vector<index_t> faces(k);
+  std::vector<double> bary(3 * k);
+  for (std::size_t i = 0; i < k; ++i) {
+    faces[i] = points[i].face;
+    for (int j = 0; j < 3; ++j) bary[3 * i + j] = points[i].bary[j];
+  }
+  return nb::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(bary), {k, 3}));
+}
 
 }  // namespace
 
@@ -58,20 +71,38 @@ void bind_flip(nb::module_& m) {
             }
             nb::list paths;
             for (auto& p : r.paths) {
-              const std::size_t k = p.polyline.size();
-              std::vector<index_t> faces(k);
-              std::vector<double> bary(3 * k);
-              for (std::size_t i = 0; i < k; ++i) {
-                faces[i] = p.polyline[i].face;
-                for (int j = 0; j < 3; ++j) bary[3 * i + j] = p.polyline[i].bary[j];
-              }
-              paths.append(nb::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(bary), {k, 3}),
-                                          to_numpy(std::move(p.vertices)), p.length, p.max_bend, p.traced));
+              const nb::tuple pts = points_to_numpy(p.polyline);
+              paths.append(nb::make_tuple(pts[0], pts[1], to_numpy(std::move(p.vertices)), p.length, p.max_bend,
+                                          p.traced));
             }
             return nb::make_tuple(paths, r.report.iterations, r.report.hit_iteration_cap);
           },
           nb::arg("sequences"), nb::arg("closed"), nb::arg("marked"), nb::arg("dijkstra"), nb::arg("angle_tolerance"),
           nb::arg("max_iterations"), nb::arg("min_relative_length"), nb::arg("keep_side"),
           "Shorten paths through the vertex sequences; returns ([(faces, bary, vertices, length, max_bend, "
-          "traced)], iterations, hit_iteration_cap).");
+          "traced)], iterations, hit_iteration_cap).")
+      .def(
+          "correct",
+          [](FlipCore& self, nb::ndarray<const index_t, nb::ndim<1>, nb::c_contig, nb::device::cpu> faces,
+             nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> bary, double angle_tolerance,
+             std::int64_t max_passes) {
+            const std::size_t k = faces.shape(0);
+            if (bary.shape(0) != k || bary.shape(1) != 3) throw std::invalid_argument("faces (k,) and bary (k, 3) disagree");
+            std::vector<geodesia::InputPoint> path(k);
+            for (std::size_t i = 0; i < k; ++i) path[i] = {faces(i), {bary(i, 0), bary(i, 1), bary(i, 2)}};
+            geodesia::CorrectionOptions o;
+            o.angle_tolerance = angle_tolerance;
+            o.max_passes = max_passes;
+            geodesia::CorrectionResult r;
+            {
+              nb::gil_scoped_release release;
+              std::lock_guard<std::mutex> guard(self.lock);  // the triangulation must be unflipped
+              r = geodesia::correct_path(*self.tri, path, o);
+            }
+            const nb::tuple pts = points_to_numpy(r.points);
+            return nb::make_tuple(pts[0], pts[1], to_numpy(std::move(r.vertices)), r.length, r.max_bend, r.passes);
+          },
+          nb::arg("faces"), nb::arg("bary"), nb::arg("angle_tolerance"), nb::arg("max_passes"),
+          "Martinez-Velho-Carvalho correction of a surface path; returns (faces, bary, vertices, length, "
+          "max_bend, passes).");
 }

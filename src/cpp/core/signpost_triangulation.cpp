@@ -37,6 +37,7 @@ SignpostTriangulation::SignpostTriangulation(const MeshConnectivity& m, const do
   face_.assign(2 * std::size_t(ne), -1);
   origin_.resize(2 * std::size_t(ne));
   in_slot_.assign(2 * std::size_t(ne), -1);
+  face_halfedge_.assign(m.n_faces, -1);
   for (index_t e = 0; e < ne; ++e) {
     origin_[2 * e] = m.edges[2 * e];
     origin_[2 * e + 1] = m.edges[2 * e + 1];
@@ -51,6 +52,7 @@ SignpostTriangulation::SignpostTriangulation(const MeshConnectivity& m, const do
       in_slot_[hs[i]] = static_cast<signed char>(i);
     }
     for (int i = 0; i < 3; ++i) next_[hs[i]] = hs[(i + 1) % 3];
+    face_halfedge_[f] = hs[0];
     const double a = length_[edge(hs[0])], b = length_[edge(hs[1])], c = length_[edge(hs[2])];
     GEODESIA_REQUIRE(a < b + c && b < c + a && c < a + b, "face " << f << " violates the triangle inequality");
   }
@@ -138,6 +140,7 @@ bool SignpostTriangulation::flip(index_t e, double tolerance) {
   next_[t] = tp, next_[tp] = hn, next_[hn] = t;
   face_[hp] = A, face_[tn] = A, face_[tp] = B, face_[hn] = B;
   origin_[h] = l, origin_[t] = k;
+  face_halfedge_[A] = h, face_halfedge_[B] = t;  // true before and after the flip: rollback keeps them
   length_[e] = lkl;
   input_edge_[e] = 0;
   if (vertex_halfedge_[i] == h) vertex_halfedge_[i] = tn;

@@ -46,6 +46,10 @@ class SignpostTriangulation {
   index_t vertex_halfedge(index_t v) const { return vertex_halfedge_[v]; }
   // The next outgoing halfedge counter-clockwise about origin(h); -1 after the boundary one.
   index_t ccw(index_t h) const { return face_[h] < 0 ? -1 : twin(prev(h)); }
+  index_t n_faces() const { return static_cast<index_t>(face_halfedge_.size()); }
+  index_t face_halfedge(index_t f) const { return face_halfedge_[f]; }
+  // The slot (0, 1, 2) of origin(h) in the input face's corner order (input halfedges only).
+  int input_slot(index_t h) const { return in_slot_[h]; }
   // The interior angle of face(h) at origin(h).
   double corner_angle(index_t h) const;
   // The halfedge from a to b, -1 when none (meaningful while no flip has made parallel edges).
@@ -77,7 +81,7 @@ class SignpostTriangulation {
   void walk_input(index_t v, double angle, double distance, index_t target, std::vector<InputPoint>& out,
                   bool* reached) const;
 
-  std::vector<index_t> next_, origin_, face_, vertex_halfedge_;
+  std::vector<index_t> next_, origin_, face_, vertex_halfedge_, face_halfedge_;
   std::vector<double> length_, signpost_, total_angle_;
   std::vector<char> on_boundary_, input_edge_;
   std::vector<Undo> undo_;

@@ -14,11 +14,12 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..results import Path
 from .backtrace import backtrace_path
+from .correction import correct_path
 from .flip import FlipGeodesicSolver, edge_path_along, flip_geodesic
 from .straightest import exp_map, trace_geodesic, trace_geodesics
 
 __all__ = ["geodesic_path", "backtrace_path", "trace_geodesic", "trace_geodesics", "exp_map", "FlipGeodesicSolver",
-           "flip_geodesic", "edge_path_along", "PATH_METHODS"]
+           "flip_geodesic", "edge_path_along", "correct_path", "PATH_METHODS"]
 
 
 def _traced(solver_class):
@@ -37,6 +38,7 @@ PATH_METHODS = {
     "heat": _traced(HeatSolver),
     "exact": lambda mesh, source, target: _exact_path(mesh, source, target),
     "flip": lambda mesh, source, target: _flip_path(mesh, source, target),
+    "correction": lambda mesh, source, target: correct_path(mesh, _traced(FastMarchingSolver)(mesh, source, target)),
 }
 
 
@@ -71,6 +73,8 @@ def geodesic_path(mesh: TriangleMesh, source: Any, target: Any, method: str = "g
     ``target`` (`backtrace_path`), crossing faces.
     ``"flip"``: FlipOut (`FlipGeodesicSolver.path` with ``start="exact"``; vertex endpoints): the
     exact path's strip shortened by edge flips, so the globally shortest geodesic.
+    ``"correction"``: the fast-marching back-trace corrected by `correct_path` (Martínez, Velho
+    & Carvalho): a locally shortest path near the fast-marching one, any surface-point endpoints.
     ``"exact"``: the exact shortest polyline (`ExactSolver.path_to`): straight in the unfolding
     of every face strip, bending only at saddle or boundary vertices; its length is the exact
     distance (to round-off) for a vertex target.
