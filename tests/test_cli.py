@@ -69,6 +69,15 @@ def test_errors_are_one_line(mesh_file, tmp_path, argv, message):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.parametrize("method", ["flip", "correction", "exact"])
+def test_path_command_every_shortest_method(mesh_file, tmp_path, method):
+    out = tmp_path / "p.npy"
+    assert main(["path", str(mesh_file), "-s", "0", "-t", "50", "-m", method, "-o", str(out)]) == 0
+    pts = np.load(out)
+    exact = gd.ExactSolver(gd.load(mesh_file)).distance(0)[50]
+    assert np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() == pytest.approx(exact, rel=1e-6)
+
+
 def test_path_and_pairwise_commands(mesh_file, tmp_path, capsys):
     out = tmp_path / "p.npy"
     assert main(["path", str(mesh_file), "-s", "0", "-t", "50", "-o", str(out)]) == 0

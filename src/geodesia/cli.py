@@ -20,6 +20,7 @@ from .distance import SOLVERS, distance
 from .errors import GeodesiaError, GeodesiaWarning
 from .io import load, save, save_field
 from .mesh import TriangleMesh
+from .paths import PATH_METHODS
 from .points import SurfacePoint
 
 _FIELD_FORMATS = (".npy", ".txt", ".csv")
@@ -219,8 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("mesh")
     p.add_argument("--source", "-s", type=int, required=True)
     p.add_argument("--target", "-t", type=int, required=True)
-    p.add_argument("--method", "-m", default="fast_marching",
-                   choices=["graph", "fast_marching", "heat", "exact"])
+    p.add_argument("--method", "-m", default="fast_marching", choices=sorted(PATH_METHODS))
     p.add_argument("--output", "-o", help=".npy or text file of the path's (k, 3) points")
     p.set_defaults(run=_cmd_path)
 
