@@ -217,3 +217,61 @@ def test_matches_potpourri3d_from_the_same_dijkstra_start():
     pts = theirs.find_geodesic_loop(loop)
     length = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1).sum()
     assert ours.loop(loop).length == pytest.approx(length, rel=1e-6)
+
+
+def _cubic(P, ts):
+    from math import comb
+
+    return sum(comb(3, k) * np.outer((1 - ts) ** (3 - k) * ts**k, P[k]) for k in range(4))
+
+
+def test_bezier_on_a_plane_is_the_cubic():
+    mesh = ex.plane_grid(41, 41, jitter=0.2, seed=1)
+    V = mesh.vertices
+    ctrl = [int(np.argmin(np.linalg.norm(V[:, :2] - np.array(p), axis=1)))
+            for p in [(0.1, 0.1), (0.3, 0.9), (0.8, 0.95), (0.9, 0.2)]]
+    solver = gd.FlipGeodesicSolver(mesh)
+    before = solver.path(0, 1600)
+    lengths = []
+    for rounds in (1, 3, 5):
+        polygon, on_curve = solver.bezier(ctrl, rounds)
+        assert len(on_curve) == 2**rounds + 1
+        expected = _cubic(V[ctrl], np.linspace(0, 1, 2**rounds + 1))
+        np.testing.assert_allclose(on_curve.positions(mesh), expected, atol=1e-9)
+        _polyline_checks(mesh, polygon)
+        lengths.append(polygon.length)
+    # The control polygons shrink towards the curve's arc length (≈ 1.5167 here).
+    assert lengths[0] > lengths[1] > lengths[2] > 1.5165
+    # Queries after a Bézier (vertex insertions) see the untouched mesh.
+    after = solver.path(0, 1600)
+    np.testing.assert_array_equal(after.points, before.points)
+
+
+def test_bezier_on_a_cylinder_is_the_unrolled_cubic():
+    R, n_around = 1.0, 48
+    mesh = ex.cylinder(n_around, 17, radius=R, height=2.0)
+    V = mesh.vertices
+    angle = np.arctan2(V[:, 1], V[:, 0])
+    ctrl = [int(np.argmin((angle - a) ** 2 + (V[:, 2] - z) ** 2))
+            for a, z in [(0.0, 0.2), (0.5, 1.8), (1.2, 1.7), (1.6, 0.3)]]
+    _, on_curve = gd.FlipGeodesicSolver(mesh).bezier(ctrl, 3)
+    # Unroll: arc length around the polygonal cylinder (flat strips) and height.
+    def unroll(p):
+        a = np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * np.pi)
+        k = np.floor(a / (2 * np.pi / n_around))
+        side = 2 * R * np.sin(np.pi / n_around)
+        c0 = np.stack([np.cos(k * 2 * np.pi / n_around), np.sin(k * 2 * np.pi / n_around)], 1) * R
+        return np.stack([k * side + np.linalg.norm(p[:, :2] - c0, axis=1), p[:, 2]], 1)
+
+    expected = _cubic(unroll(V[ctrl]), np.linspace(0, 1, 9))
+    np.testing.assert_allclose(unroll(on_curve.positions(mesh)), expected, atol=1e-9)
+
+
+def test_bezier_bad_input():
+    solver = gd.FlipGeodesicSolver(ex.icosphere(1))
+    with pytest.raises(gd.InputError, match="subdivisions"):
+        solver.bezier([0, 5, 9], 13)
+    with pytest.raises(gd.InputError, match="at least 2"):
+        solver.bezier([0], 2)
+    with pytest.raises(gd.InputError, match="differ"):
+        solver.bezier([0, 0, 5], 2)

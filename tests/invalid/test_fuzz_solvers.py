@@ -65,6 +65,8 @@ def test_random_meshes_through_every_solver(seed):
                     p = flip.path(0, int(t))
                     assert np.isfinite(p.points).all() and p.length >= exact[t] * (1 - 1e-9)
                 flip.loop([int(x) for x in rng.integers(0, n, 3)])
+                curve, on_curve = flip.bezier([int(x) for x in rng.integers(0, n, 4)], 3)
+                assert np.isfinite(curve.points).all() and np.isfinite(on_curve.positions(mesh)).all()
                 for t in np.flatnonzero(np.isfinite(exact))[1:3]:  # path correction of graph paths
                     c = gd.correct_path(mesh, gd.geodesic_path(mesh, 0, int(t)))
                     assert np.isfinite(c.points).all() and c.length >= exact[t] * (1 - 1e-9)

@@ -82,6 +82,25 @@ void bind_flip(nb::module_& m) {
           "Shorten paths through the vertex sequences; returns ([(faces, bary, vertices, length, max_bend, "
           "traced)], iterations, hit_iteration_cap).")
       .def(
+          "bezier",
+          [](FlipCore& self, std::vector<index_t> control, int rounds, double angle_tolerance,
+             std::int64_t max_iterations) {
+            geodesia::FlipOptions o;
+            o.angle_tolerance = angle_tolerance;
+            o.max_iterations = max_iterations;
+            geodesia::FlipPathResult r;
+            {
+              nb::gil_scoped_release release;
+              std::lock_guard<std::mutex> guard(self.lock);
+              r = geodesia::flip_bezier(*self.tri, control, rounds, o);
+            }
+            const nb::tuple pts = points_to_numpy(r.polyline), curve = points_to_numpy(r.curve_points);
+            return nb::make_tuple(pts[0], pts[1], curve[0], curve[1], r.length, r.traced);
+          },
+          nb::arg("control"), nb::arg("rounds"), nb::arg("angle_tolerance"), nb::arg("max_iterations"),
+          "Geodesic Bezier curve by de Casteljau subdivision; returns (faces, bary, curve faces, curve bary, "
+          "length, traced).")
+      .def(
           "correct",
           [](FlipCore& self, nb::ndarray<const index_t, nb::ndim<1>, nb::c_contig, nb::device::cpu> faces,
              nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> bary, double angle_tolerance,

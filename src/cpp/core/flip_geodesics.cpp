@@ -410,4 +410,151 @@ FlipQueryResult flip_geodesics(SignpostTriangulation& tri, const std::vector<std
   return result;
 }
 
+std::vector<index_t> FlipNetwork::ordered(int p) const {
+  std::vector<index_t> out;
+  index_t s = head_[p];
+  for (std::size_t guard = 0; s >= 0 && guard < he_.size(); ++guard) {
+    out.push_back(s);
+    s = next_[s];
+    if (s == head_[p]) break;
+  }
+  return out;
+}
+
+index_t FlipNetwork::midpoint(index_t from, index_t to) {
+  const std::vector<index_t> segs = ordered(0);
+  std::size_t a = 0;
+  while (a < segs.size() && tri_.origin(he_[segs[a]]) != from) ++a;
+  std::size_t b = a;
+  while (b < segs.size() && tri_.dest(he_[segs[b]]) != to) ++b;
+  GEODESIA_REQUIRE(b < segs.size(), "bezier: lost a control vertex on the path");
+  double total = 0;
+  for (std::size_t k = a; k <= b; ++k) total += tri_.length(SignpostTriangulation::edge(he_[segs[k]]));
+  double before = 0;
+  for (std::size_t k = a; k <= b; ++k) {
+    const index_t s = segs[k], he = he_[s], e = SignpostTriangulation::edge(he);
+    const double l = tri_.length(e);
+    if (before + l < 0.5 * total && k < b) {
+      before += l;
+      continue;
+    }
+    const double along = 0.5 * total - before;  // from origin(he)
+    // Reuse a vertex that is (relatively) this close; on a boundary edge's outer side use one too.
+    const bool outer_boundary = tri_.face(2 * e) < 0;
+    if (along <= 1e-4 * total || (outer_boundary && along < 0.5 * l)) return tri_.origin(he);
+    if (l - along <= 1e-4 * total || outer_boundary) return tri_.dest(he);
+    const index_t e1 = tri_.n_edges();
+    const double t = he == 2 * e ? along / l : 1 - along / l;
+    const index_t m = tri_.split_edge(e, t);
+    marked_.push_back(0);
+    keep_side_.push_back(0);
+    // The segment becomes two: along 2e the halves are (2e, 2e1); against it (2e1 + 1, 2e + 1).
+    const index_t first_he = he == 2 * e ? 2 * e : 2 * e1 + 1, second_he = he == 2 * e ? 2 * e1 : 2 * e + 1;
+    const index_t before_s = prev_[s], after_s = next_[s];
+    const bool was_head = head_[0] == s;
+    kill(s);
+    const index_t s1 = new_segment(first_he, 0, first_he), s2 = new_segment(second_he, 0, second_he);
+    link(before_s, s1);
+    link(s1, s2);
+    link(s2, after_s);
+    if (was_head) head_[0] = s1;
+    return m;
+  }
+  return to;
+}
+
+void FlipNetwork::subdivide(index_t first, index_t last, int rounds, const FlipOptions& o,
+                            std::vector<index_t>& on_curve) {
+  if (rounds <= 0) return;
+  index_t active_first = first, active_last = last;
+  index_t curve_point = -1;
+  for (int guard = 0; guard < 1 << 20; ++guard) {
+    // The marked vertices of the active part, in path order.
+    const std::vector<index_t> segs = ordered(0);
+    std::vector<index_t> marks;
+    bool inside = false;
+    for (index_t s : segs) {
+      const index_t v = tri_.origin(he_[s]);
+      if (v == active_first) inside = true;
+      if (inside && marked_[v]) marks.push_back(v);
+      if (inside && v == active_last) break;
+    }
+    if (marks.empty() || marks.back() != active_last) {
+      if (!segs.empty() && tri_.dest(he_[segs.back()]) == active_last) marks.push_back(active_last);
+    }
+    const std::size_t m = marks.size() >= 2 ? marks.size() - 1 : 0;
+    if (m == 0) {  // the active part collapsed to one point: it is on the curve
+      curve_point = active_first;
+      break;
+    }
+    if (m > 1)
+      for (std::size_t k = 1; k + 1 < marks.size(); ++k) marked_[marks[k]] = 0;
+    std::vector<index_t> mids;
+    for (std::size_t k = 0; k < m; ++k) {
+      const index_t mid = midpoint(marks[k], marks[k + 1]);
+      marked_[mid] = 1;
+      mids.push_back(mid);
+    }
+    active_first = mids.front(), active_last = mids.back();
+    shorten(o);
+    if (m == 1) {
+      curve_point = mids.front();
+      break;
+    }
+  }
+  subdivide(first, curve_point, rounds - 1, o, on_curve);
+  on_curve.push_back(curve_point);
+  subdivide(curve_point, last, rounds - 1, o, on_curve);
+}
+
+std::vector<index_t> FlipNetwork::bezier(int rounds, const FlipOptions& o) {
+  GEODESIA_REQUIRE(n_paths() == 1 && !closed_[0], "bezier works on one open path");
+  GEODESIA_REQUIRE(rounds >= 0 && rounds <= 12, "subdivisions must be in [0, 12]");
+  shorten(o);
+  const std::vector<index_t> segs = ordered(0);
+  const index_t first = tri_.origin(he_[segs.front()]), last = tri_.dest(he_[segs.back()]);
+  std::vector<index_t> on_curve{first};
+  subdivide(first, last, rounds, o, on_curve);
+  on_curve.push_back(last);
+  return on_curve;
+}
+
+FlipPathResult flip_bezier(SignpostTriangulation& tri, const std::vector<index_t>& control, int rounds,
+                           const FlipOptions& options) {
+  GEODESIA_REQUIRE(control.size() >= 2, "a Bézier curve needs at least two control vertices");
+  std::vector<index_t> hs;
+  for (std::size_t k = 0; k + 1 < control.size(); ++k) {
+    const index_t a = control[k], b = control[k + 1];
+    GEODESIA_REQUIRE(a >= 0 && a < tri.n_vertices() && b >= 0 && b < tri.n_vertices(), "vertex out of range");
+    GEODESIA_REQUIRE(a != b, "consecutive control vertices must differ");
+    const std::vector<index_t> leg = shortest_edge_path(tri, a, b);
+    GEODESIA_REQUIRE(!leg.empty(), "vertex " << b << " cannot be reached from vertex " << a);
+    hs.insert(hs.end(), leg.begin(), leg.end());
+  }
+  tri.checkpoint();
+  FlipPathResult r;
+  try {
+    FlipNetwork net(tri);
+    net.add_path(hs, false);
+    for (index_t v : control) net.mark(v);
+    r.vertices = net.bezier(rounds, options);
+    const std::vector<index_t> path = net.halfedges(0);
+    r.length = net.length(0);
+    r.max_bend = net.max_bend(0);
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      bool reached = true;
+      std::vector<InputPoint> pts = tri.trace_to_input(path[k], &reached);
+      r.traced = r.traced && reached;
+      r.polyline.insert(r.polyline.end(), pts.begin() + (k == 0 ? 0 : 1), pts.end());
+    }
+    // On-curve vertices as input points too (inserted ones have no input index).
+    for (index_t v : r.vertices) r.curve_points.push_back(tri.input_vertex(v));
+  } catch (...) {
+    tri.rollback();
+    throw;
+  }
+  tri.rollback();
+  return r;
+}
+
 }  // namespace geodesia

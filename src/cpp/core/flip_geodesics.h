@@ -37,6 +37,11 @@ class FlipNetwork {
   void keep_side(index_t v, int side);
   FlipReport shorten(const FlipOptions& options);
 
+  // De Casteljau subdivision (Sharp & Crane 2020, after Morera, Velho & Carvalho 2008) of path 0,
+  // whose marked vertices are the control points, `rounds` times; path 0 then approximates the
+  // geodesic Bézier curve. Returns the on-curve vertices (parameters k / 2^rounds, in order).
+  std::vector<index_t> bezier(int rounds, const FlipOptions& options);
+
   int n_paths() const { return static_cast<int>(head_.size()); }
   std::vector<index_t> halfedges(int p) const;
   double length(int p) const { return length_[p]; }
@@ -60,6 +65,10 @@ class FlipNetwork {
   index_t new_segment(index_t he, int path, index_t wedge_side);
   void kill(index_t s);
   void link(index_t a, index_t b);
+  std::vector<index_t> ordered(int p) const;  // the path's segments in order
+  index_t midpoint(index_t from, index_t to);  // split the path between two of its vertices in half
+  void subdivide(index_t first, index_t last, int rounds, const FlipOptions& options,
+                 std::vector<index_t>& on_curve);
 
   SignpostTriangulation& tri_;
   // Segments: a halfedge each, doubly linked into their path.
@@ -88,6 +97,7 @@ struct FlipPathResult {
   double length = 0;                 // intrinsic length (the polyline's, to round-off)
   double max_bend = 0;
   bool traced = true;                // every intrinsic edge arrived next to its end on the input
+  std::vector<InputPoint> curve_points;  // Bézier only: the on-curve points
 };
 struct FlipQueryResult {
   std::vector<FlipPathResult> paths;
@@ -96,6 +106,12 @@ struct FlipQueryResult {
 FlipQueryResult flip_geodesics(SignpostTriangulation& tri, const std::vector<std::vector<index_t>>& sequences,
                                const std::vector<char>& closed, const std::vector<index_t>& marked, bool dijkstra,
                                const FlipOptions& options, const std::vector<signed char>& keep_side = {});
+
+// A geodesic Bézier curve with the control vertices, subdivided `rounds` times (each round doubles
+// the on-curve points); rolled back like flip_geodesics. FlipPathResult::vertices holds the
+// on-curve vertices (start, interior k / 2^rounds, end).
+FlipPathResult flip_bezier(SignpostTriangulation& tri, const std::vector<index_t>& control, int rounds,
+                           const FlipOptions& options);
 
 // The shortest edge path from a to b (Dijkstra over the current edges); empty when unreachable.
 std::vector<index_t> shortest_edge_path(const SignpostTriangulation& tri, index_t a, index_t b);

@@ -10,6 +10,7 @@ namespace geodesia {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = 1e300;
 
 }  // namespace
 
@@ -85,7 +86,11 @@ SignpostTriangulation::SignpostTriangulation(const MeshConnectivity& m, const do
   in_origin_ = origin_;
   in_face_ = face_;
   in_ref_ = vertex_halfedge_;
+  in_face_halfedge_ = face_halfedge_;
   in_length_ = length_;
+  n_input_vertices_ = nv;
+  location_.resize(nv);
+  angle_offset_.assign(nv, 0);
 }
 
 double SignpostTriangulation::corner_angle(index_t h) const {
@@ -153,10 +158,27 @@ bool SignpostTriangulation::flip(index_t e, double tolerance) {
 
 void SignpostTriangulation::checkpoint() {
   undo_.clear();
+  snapshot_ = Snapshot{};
   logging_ = true;
 }
 
+void SignpostTriangulation::take_snapshot() {
+  if (!logging_ || snapshot_.taken) return;
+  snapshot_ = Snapshot{next_, origin_, face_, vertex_halfedge_, face_halfedge_, length_, signpost_, total_angle_,
+                       angle_offset_, on_boundary_, input_edge_, location_, undo_.size(), true};
+}
+
 void SignpostTriangulation::rollback() {
+  if (snapshot_.taken) {  // back to the state before the first split, then undo earlier flips
+    Snapshot& sn = snapshot_;
+    next_.swap(sn.next), origin_.swap(sn.origin), face_.swap(sn.face);
+    vertex_halfedge_.swap(sn.vertex_halfedge), face_halfedge_.swap(sn.face_halfedge);
+    length_.swap(sn.length), signpost_.swap(sn.signpost), total_angle_.swap(sn.total_angle);
+    angle_offset_.swap(sn.angle_offset), on_boundary_.swap(sn.on_boundary), input_edge_.swap(sn.input_edge);
+    location_.swap(sn.location);
+    undo_.resize(sn.undo_size);
+    snapshot_ = Snapshot{};
+  }
   for (auto it = undo_.rbegin(); it != undo_.rend(); ++it) {
     const Undo& u = *it;
     const index_t h = 2 * u.e, t = h + 1;
@@ -173,7 +195,82 @@ void SignpostTriangulation::rollback() {
   undo_.clear();
 }
 
+index_t SignpostTriangulation::split_edge(index_t e, double t) {
+  GEODESIA_REQUIRE(e >= 0 && e < n_edges(), "edge " << e << " is out of range");
+  GEODESIA_REQUIRE(t > 0 && t < 1, "split parameter must be in (0, 1)");
+  take_snapshot();
+  const index_t h = 2 * e, th = 2 * e + 1;
+  const index_t i = origin_[h], j = origin_[th];
+  const double len = length_[e];
+  // Where the new vertex is on the input, and its frame: walk the edge from i for t·ℓ.
+  const Walk w = walk_input(i, signpost_[h], t * len);
+  const index_t m = n_vertices();
+  const bool boundary = face_[h] < 0 || face_[th] < 0;
+  GEODESIA_REQUIRE(face_[h] >= 0, "split_edge: halfedge 2e must have a face");
+  total_angle_.push_back(boundary ? kPi : 2 * kPi);
+  on_boundary_.push_back(boundary);
+  location_.push_back(w.end);
+  angle_offset_.push_back(w.end_angle);
+  const index_t e1 = n_edges();  // m -> j
+  auto add_edge = [&](double l, bool input) {
+    const index_t id = n_edges();
+    length_.push_back(l);
+    input_edge_.push_back(input);
+    for (int q = 0; q < 2; ++q) next_.push_back(-1), origin_.push_back(-1), face_.push_back(-1), signpost_.push_back(0);
+    return id;
+  };
+  const bool was_input = input_edge_[e];
+  add_edge((1 - t) * len, was_input);
+  const index_t h1 = 2 * e1, t1 = 2 * e1 + 1;
+  // Face A = (i, j, k) splits into A = (i, m, k) and A2 = (m, j, k).
+  const index_t hn = next_[h], hp = next_[hn];
+  const index_t k = origin_[hp];
+  const double ai = corner_angle(h), lik = length_[edge(hp)];
+  // The corner at i on the other side, before any length changes.
+  const double bi = face_[th] >= 0 ? corner_angle(next_[th]) : 0;
+  const Vec2 pk{lik * std::cos(ai), lik * std::sin(ai)}, pm{t * len, 0};
+  const index_t e2 = add_edge(norm(pk - pm), false);
+  const index_t a1 = 2 * e2, a2 = 2 * e2 + 1;  // m -> k, k -> m
+  const index_t A = face_[h], A2 = static_cast<index_t>(face_halfedge_.size());
+  face_halfedge_.push_back(h1);
+  length_[e] = t * len;
+  origin_[th] = m, origin_[h1] = m, origin_[t1] = j, origin_[a1] = m, origin_[a2] = k;
+  next_[h] = a1, next_[a1] = hp, next_[hp] = h;
+  next_[h1] = hn, next_[hn] = a2, next_[a2] = h1;
+  face_[a1] = A, face_[h1] = A2, face_[hn] = A2, face_[a2] = A2;
+  face_halfedge_[A] = h;
+  index_t b1 = -1, b2 = -1, l = -1, tp = -1;
+  if (face_[th] >= 0) {  // face B = (j, i, l) splits into B = (m, i, l) and B2 = (j, m, l)
+    const index_t tn = next_[th];
+    tp = next_[tn];
+    l = origin_[tp];
+    const double lil = length_[edge(tn)];
+    const Vec2 pl{lil * std::cos(bi), -lil * std::sin(bi)};
+    const index_t e3 = add_edge(norm(pl - pm), false);
+    b2 = 2 * e3, b1 = 2 * e3 + 1;  // m -> l, l -> m
+    const index_t B = face_[th], B2 = static_cast<index_t>(face_halfedge_.size());
+    face_halfedge_.push_back(t1);
+    origin_[b2] = m, origin_[b1] = l;
+    next_[th] = tn, next_[tn] = b1, next_[b1] = th;
+    next_[t1] = b2, next_[b2] = tp, next_[tp] = t1;
+    face_[b1] = B, face_[t1] = B2, face_[b2] = B2, face_[tp] = B2;
+    face_halfedge_[B] = th;
+  }
+  vertex_halfedge_.push_back(h1);
+  if (vertex_halfedge_[j] == th) vertex_halfedge_[j] = t1;
+  // Signposts: i -> m and j -> m keep the old directions; m's frame starts along m -> j.
+  signpost_[t1] = signpost_[th];
+  signpost_[h1] = 0;
+  signpost_[a1] = corner_angle(h1);
+  signpost_[th] = signpost_[a1] + corner_angle(a1);
+  if (b2 >= 0) signpost_[b2] = signpost_[th] + corner_angle(th);
+  signpost_[a2] = wrap(k, signpost_[hp] + corner_angle(hp));
+  if (b1 >= 0) signpost_[b1] = wrap(l, signpost_[tp] + corner_angle(tp));
+  return m;
+}
+
 InputPoint SignpostTriangulation::input_vertex(index_t v) const {
+  if (v >= n_input_vertices_) return location_[v];
   const index_t h = in_ref_[v];
   InputPoint p{in_face_[h], {0, 0, 0}};
   p.bary[in_slot_[h]] = 1;
@@ -182,53 +279,106 @@ InputPoint SignpostTriangulation::input_vertex(index_t v) const {
 
 std::vector<InputPoint> SignpostTriangulation::trace_to_input(index_t h, bool* reached) const {
   std::vector<InputPoint> out{input_vertex(origin(h))};
+  const index_t target = dest(h);
   if (input_edge_[edge(h)]) {
-    out.push_back(input_vertex(dest(h)));
+    out.push_back(input_vertex(target));
     *reached = true;
     return out;
   }
-  walk_input(origin(h), signpost_[h], length_[edge(h)], dest(h), out, reached);
+  Walk w = walk_input(origin(h), signpost_[h], length_[edge(h)]);
+  bool near = false;
+  if (target < n_input_vertices_) {
+    // Crossings of edges at the target happen only numerically, right at the end: drop them.
+    while (!w.crossed.empty() &&
+           (in_origin_[w.crossed.back()] == target || in_origin_[twin(w.crossed.back())] == target)) {
+      w.crossed.pop_back();
+      w.crossings.pop_back();
+    }
+    index_t g = w.crossed.empty() ? in_ref_[origin(h)] : twin(w.crossed.back());
+    if (w.crossed.empty() && origin(h) >= n_input_vertices_) g = in_face_halfedge_[w.last_face];
+    if (in_face_[g] >= 0)
+      for (int q = 0; q < 3; ++q, g = in_next_[g]) near = near || in_origin_[g] == target;
+    // From an inserted vertex with no crossing left, the walk stayed in one face: check it.
+    if (w.crossed.empty() && origin(h) >= n_input_vertices_) {
+      near = false;
+      index_t f = in_face_halfedge_[location_[origin(h)].face];
+      for (int q = 0; q < 3; ++q, f = in_next_[f]) near = near || in_origin_[f] == target;
+    }
+  } else {
+    const InputPoint& goal = location_[target];
+    near = !w.left_surface && w.last_face == goal.face;
+    if (!near && !w.left_surface) {  // the goal may lie on an edge of the face the walk ended in
+      int zeros = 0, shared = 0;
+      index_t g = in_face_halfedge_[goal.face];
+      std::vector<index_t> corners;
+      for (int q = 0; q < 3; ++q, g = in_next_[g])
+        if (goal.bary[in_slot_[g]] > 0) corners.push_back(in_origin_[g]); else ++zeros;
+      g = in_face_halfedge_[w.last_face];
+      for (int q = 0; q < 3; ++q, g = in_next_[g])
+        if (std::find(corners.begin(), corners.end(), in_origin_[g]) != corners.end()) ++shared;
+      near = zeros >= 1 && shared == static_cast<int>(corners.size());
+    }
+  }
+  out.insert(out.end(), w.crossings.begin(), w.crossings.end());
+  *reached = near;
+  out.push_back(input_vertex(target));
   return out;
 }
 
 // A straight walk over the input faces, laid out in 2D one after another (lengths only).
-void SignpostTriangulation::walk_input(index_t v, double angle, double distance, index_t target,
-                                       std::vector<InputPoint>& out, bool* reached) const {
+SignpostTriangulation::Walk SignpostTriangulation::walk_input(index_t v, double angle, double distance) const {
   auto in_len = [&](index_t h) { return in_length_[edge(h)]; };
   auto in_prev = [&](index_t h) { return in_next_[in_next_[h]]; };
   auto in_corner = [&](index_t h) { return triangle_angle(in_len(h), in_len(in_prev(h)), in_len(in_next_[h])); };
-  // The input corner at v whose wedge holds the direction.
-  const index_t ref = in_ref_[v];
-  index_t h = ref;
-  double start = 0;
-  for (std::size_t guard = 0; guard < in_next_.size(); ++guard) {
-    const double a = in_corner(h);
-    const index_t g = twin(in_prev(h));
-    if (angle < start + a || g == ref || in_face_[g] < 0) break;
-    start += a;
-    h = g;
+  index_t hs[3];
+  Vec2 pos[3], x{0, 0}, d;
+  int entry = -1;  // the side (index into hs) the walk came in through; -1: leave by the nearest side
+  if (v < n_input_vertices_) {  // the input corner at v whose wedge holds the direction
+    const index_t ref = in_ref_[v];
+    index_t h = ref;
+    double start = 0;
+    for (std::size_t guard = 0; guard < in_next_.size(); ++guard) {
+      const double a = in_corner(h);
+      const index_t g = twin(in_prev(h));
+      if (angle < start + a || g == ref || in_face_[g] < 0) break;
+      start += a;
+      h = g;
+    }
+    hs[0] = h, hs[1] = in_next_[h], hs[2] = in_prev(h);
+    const double alpha = in_corner(h);
+    pos[0] = {0, 0}, pos[1] = {in_len(h), 0};
+    pos[2] = {in_len(hs[2]) * std::cos(alpha), in_len(hs[2]) * std::sin(alpha)};
+    d = {std::cos(angle - start), std::sin(angle - start)};
+    entry = 3;  // from the corner at hs[0]: out through the opposite side
+  } else {  // an inserted vertex: from its location, in its face's standard layout
+    const InputPoint& loc = location_[v];
+    const index_t h = in_face_halfedge_[loc.face];
+    hs[0] = h, hs[1] = in_next_[h], hs[2] = in_prev(h);
+    pos[0] = {0, 0}, pos[1] = {in_len(h), 0};
+    pos[2] = place_left(pos[0], pos[1], in_len(hs[2]), in_len(hs[1]));
+    for (int q = 0; q < 3; ++q) x = x + loc.bary[in_slot_[hs[q]]] * pos[q];
+    const double psi = angle_offset_[v] + angle;
+    d = {std::cos(psi), std::sin(psi)};
   }
-  index_t hs[3] = {h, in_next_[h], in_prev(h)};
-  const double alpha = in_corner(h);
-  Vec2 pos[3] = {{0, 0}, {in_len(h), 0}, {in_len(hs[2]) * std::cos(alpha), in_len(hs[2]) * std::sin(alpha)}};
-  const double psi = angle - start;
-  const Vec2 d{std::cos(psi), std::sin(psi)};
-  Vec2 x{0, 0};
-  int entry = -1;  // the side (index into hs) the walk came in through; -1 at the start corner
+  Walk w;
   double remaining = distance;
-  std::vector<index_t> crossed;
-  auto emit = [&](const double b[3]) {
-    InputPoint p{in_face_[hs[0]], {0, 0, 0}};
-    for (int q = 0; q < 3; ++q) p.bary[in_slot_[hs[q]]] = b[q];
-    out.push_back(p);
-  };
   for (std::size_t guard = 0; guard < in_next_.size() + 8; ++guard) {
-    int ex;
-    if (entry < 0) {
+    int ex = -1;
+    if (entry == 3) {
       ex = 1;
-    } else {
+    } else if (entry >= 0) {
       const int c = (entry + 2) % 3;
       ex = cross(d, pos[c] - x) >= 0 ? (entry + 1) % 3 : c;
+    } else {  // leave by the nearest side the direction points out of
+      double best = kInf;
+      for (int q = 0; q < 3; ++q) {
+        const Vec2 e = pos[(q + 1) % 3] - pos[q];
+        const double den = cross(d, e);
+        if (!(cross(e, d) < 0)) continue;  // not heading out through this side
+        const double s = cross(pos[q] - x, e) / den;
+        if (s < best) best = s, ex = q;
+      }
+      if (ex < 0) ex = 0;
     }
     const Vec2 q0 = pos[ex], e = pos[(ex + 1) % 3] - q0;
     const double den = cross(d, e);
@@ -236,33 +386,44 @@ void SignpostTriangulation::walk_input(index_t v, double angle, double distance,
     double t = den != 0 ? cross(q0 - x, d) / den : 0;
     t = std::min(std::max(t, 0.0), 1.0);
     s = std::max(s, 0.0);
-    if (remaining <= s) break;  // ends in this face
-    double b[3] = {0, 0, 0};
-    b[ex] = 1 - t, b[(ex + 1) % 3] = t;
-    emit(b);
-    crossed.push_back(hs[ex]);
+    if (remaining <= s) {  // ends in this face
+      const Vec2 y = x + remaining * d;
+      const double area = cross(pos[1] - pos[0], pos[2] - pos[0]);
+      w.last_face = in_face_[hs[0]];
+      w.end = InputPoint{w.last_face, {0, 0, 0}};
+      for (int q = 0; q < 3; ++q) {
+        const double b = cross(pos[(q + 2) % 3] - pos[(q + 1) % 3], y - pos[(q + 1) % 3]) / area;
+        w.end.bary[in_slot_[hs[q]]] = std::max(b, 0.0);
+      }
+      const double sum = w.end.bary[0] + w.end.bary[1] + w.end.bary[2];
+      for (double& b : w.end.bary) b /= sum;
+      const index_t std_h = in_face_halfedge_[w.last_face];
+      int q = 0;
+      while (q < 3 && hs[q] != std_h) ++q;
+      const Vec2 base = pos[(q + 1) % 3] - pos[q];
+      w.end_angle = std::atan2(d.y, d.x) - std::atan2(base.y, base.x);
+      return w;
+    }
+    InputPoint p{in_face_[hs[0]], {0, 0, 0}};
+    p.bary[in_slot_[hs[ex]]] = 1 - t, p.bary[in_slot_[hs[(ex + 1) % 3]]] = t;
+    w.crossings.push_back(p);
+    w.crossed.push_back(hs[ex]);
     remaining -= s;
     x = q0 + t * e;
     const index_t g = twin(hs[ex]);
-    if (in_face_[g] < 0) break;  // left the surface
+    if (in_face_[g] < 0) {  // left the surface
+      w.left_surface = true;
+      w.last_face = in_face_[hs[0]];
+      w.end = p;
+      return w;
+    }
     const Vec2 p0 = pos[(ex + 1) % 3], p1 = pos[ex];
     hs[0] = g, hs[1] = in_next_[g], hs[2] = in_prev(g);
     pos[0] = p0, pos[1] = p1, pos[2] = place_left(p0, p1, in_len(hs[2]), in_len(hs[1]));
     entry = 0;
   }
-  // Crossings of edges at the target happen only numerically, right at the end: drop them.
-  while (!crossed.empty() && (in_origin_[crossed.back()] == target || in_origin_[twin(crossed.back())] == target)) {
-    crossed.pop_back();
-    out.pop_back();
-  }
-  const index_t last_face = crossed.empty() ? in_face_[h] : in_face_[twin(crossed.back())];
-  bool near = false;
-  if (last_face >= 0) {
-    index_t g = crossed.empty() ? h : twin(crossed.back());
-    for (int q = 0; q < 3; ++q, g = in_next_[g]) near = near || in_origin_[g] == target;
-  }
-  *reached = near;
-  out.push_back(input_vertex(target));
+  w.left_surface = true;
+  return w;
 }
 
 }  // namespace geodesia

@@ -60,14 +60,22 @@ class SignpostTriangulation {
   // convex (either new triangle would have less than `tolerance` times the quad's area).
   bool flip(index_t e, double tolerance = 1e-8);
 
-  // Undo log: every flip after checkpoint() can be rolled back, restoring the state exactly.
+  // Splits edge e at t ∈ (0, 1) (from origin(2e)): a new vertex m (returned) with angle sum 2π
+  // (π on the boundary), joined to the opposite corners; halfedge 2e then runs origin -> m and
+  // the new edge's even halfedge m -> the old destination. m's place on the input surface is
+  // found by tracing the edge for t·ℓ; its angle 0 points along m -> old destination.
+  index_t split_edge(index_t e, double t);
+  bool is_input_vertex(index_t v) const { return v < n_input_vertices_; }
+
+  // Undo: every flip or split after checkpoint() can be rolled back, restoring the state exactly
+  // (flips by an undo log; the first split takes a full snapshot).
   void checkpoint();
   void rollback();
 
   // The intrinsic edge h on the input surface: origin, every input-edge crossing, destination.
   // `reached` is false when the straight walk did not arrive next to the destination.
   std::vector<InputPoint> trace_to_input(index_t h, bool* reached) const;
-  // A vertex as an input point (in some incident face).
+  // A vertex as an input point (in some incident face; an inserted vertex's location).
   InputPoint input_vertex(index_t v) const;
 
  private:
@@ -77,17 +85,40 @@ class SignpostTriangulation {
     double signpost[2], length;
     bool input_edge;
   };
+  struct Walk {
+    std::vector<InputPoint> crossings;
+    std::vector<index_t> crossed;  // the input halfedge of each crossing, in the face walked out of
+    index_t last_face = -1;        // the input face the walk ended in
+    InputPoint end{};
+    double end_angle = 0;          // the walk's direction at the end, in last_face's standard layout
+    bool left_surface = false;
+  };
+  struct Snapshot {
+    std::vector<index_t> next, origin, face, vertex_halfedge, face_halfedge;
+    std::vector<double> length, signpost, total_angle, angle_offset;
+    std::vector<char> on_boundary, input_edge;
+    std::vector<InputPoint> location;
+    std::size_t undo_size = 0;
+    bool taken = false;
+  };
   double wrap(index_t v, double angle) const;
-  void walk_input(index_t v, double angle, double distance, index_t target, std::vector<InputPoint>& out,
-                  bool* reached) const;
+  // A straight walk on the input from vertex v's direction `angle` (or from an inserted vertex's
+  // location), for `distance`.
+  Walk walk_input(index_t v, double angle, double distance) const;
+  void take_snapshot();
 
   std::vector<index_t> next_, origin_, face_, vertex_halfedge_, face_halfedge_;
   std::vector<double> length_, signpost_, total_angle_;
   std::vector<char> on_boundary_, input_edge_;
   std::vector<Undo> undo_;
+  Snapshot snapshot_;
   bool logging_ = false;
+  index_t n_input_vertices_ = 0;
+  // Inserted vertices: where they are on the input, and the standard-layout angle of their angle 0.
+  std::vector<InputPoint> location_;
+  std::vector<double> angle_offset_;
   // The input mesh, frozen: connectivity, lengths, the slot of each halfedge's origin in its face.
-  std::vector<index_t> in_next_, in_origin_, in_face_, in_ref_;
+  std::vector<index_t> in_next_, in_origin_, in_face_, in_ref_, in_face_halfedge_;
   std::vector<signed char> in_slot_;
   std::vector<double> in_length_;
 };

@@ -127,6 +127,31 @@ class FlipGeodesicSolver:
             side = side.tolist()
         return self._run([vs], [bool(closed)], dijkstra=False, keep_side=side)[0]
 
+    def bezier(self, control_vertices: Sequence[int], subdivisions: int = 4) -> tuple[ShortenedPath, SurfacePoints]:
+        """A geodesic Bézier curve: de Casteljau's construction with geodesic segments (Sharp &
+        Crane 2020, after Morera, Velho & Carvalho 2008). The control polygon (Dijkstra legs through
+        ``control_vertices``, shortened with the controls pinned) is split at arc-length midpoints
+        (new intrinsic vertices on edges; an existing vertex within 1e-4 of the segment is reused),
+        repeatedly, ``subdivisions`` times. Returns the refined polygon as a path (it converges to
+        the curve) and the on-curve points B(k / 2^subdivisions), k = 0 … 2^subdivisions, as
+        `SurfacePoints`. On a plane this is the ordinary Bézier curve."""
+        vs = self._vertices(control_vertices, "bezier", 2)
+        if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or not 0 <= subdivisions <= 12:
+            raise InputError(f"bezier: subdivisions must be an integer in [0, 12]; got {subdivisions!r}")
+        try:
+            faces, bary, cf, cb, length, traced = self._core.bezier(vs, int(subdivisions), self.angle_tolerance,
+                                                                    self.max_iterations)
+        except ValueError as exc:
+            raise InputError(f"bezier: {exc}") from None
+        if not traced:
+            warnings.warn("FlipGeodesicSolver.bezier: an intrinsic edge's trace missed its end (round-off)",
+                          GeodesiaWarning, stacklevel=2)
+        points = np.einsum("kc,kcd->kd", bary, self.mesh.vertices[self.mesh.faces[faces]])
+        points.flags.writeable = False
+        path = ShortenedPath(points=points, surface_points=SurfacePoints(faces, bary), length=float(length),
+                             closed=False, vertices=np.asarray(vs, dtype=np.int64), max_bend=0.0, iterations=0)
+        return path, SurfacePoints(cf, cb)
+
     # ------------------------------------------------------------------ plumbing
     def _vertices(self, vertices: Any, where: str, minimum: int) -> list[int]:
         arr = np.asarray(vertices)
