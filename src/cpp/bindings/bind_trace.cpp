@@ -17,6 +17,18 @@ using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
 
 void bind_trace(nb::module_& m) {
   m.def(
+      "vertex_start_face",
+      [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t v,
+         Array<double, 1> direction) {
+        if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
+          throw std::invalid_argument("vertices must be (n, 3)");
+        if (direction.shape(0) != 3) throw std::invalid_argument("direction needs 3 values");
+        const double dir[3] = {direction(0), direction(1), direction(2)};
+        return geodesia::vertex_start_face(mesh, vertices.data(), v, dir);
+      },
+      nb::arg("mesh"), nb::arg("vertices"), nb::arg("vertex"), nb::arg("direction"),
+      "The face around the vertex whose corner wedge holds the direction.");
+  m.def(
       "trace_geodesic",
       [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t face,
          Array<double, 1> bary, Array<double, 1> direction, double length, std::int64_t max_steps) {

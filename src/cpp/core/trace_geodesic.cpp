@@ -34,11 +34,6 @@ struct Tracer {
     for (int k = 0; k < 3; ++k) p = add(p, mul(s.bary[k], corner(s.face, k)));
     return p;
   }
-  int corner_of(index_t f, index_t vertex) const {
-    for (int k = 0; k < 3; ++k)
-      if (m.faces[3 * f + k] == vertex) return k;
-    return -1;
-  }
   // The other face on edge (a, b), or -1 (boundary or non-manifold).
   index_t across(index_t f, index_t a, index_t b) const {
     for (int k = 0; k < 3; ++k) {
@@ -63,6 +58,29 @@ struct Tracer {
 };
 
 }  // namespace
+
+index_t vertex_start_face(const MeshConnectivity& m, const double* vertices, index_t v, const double direction[3]) {
+  GEODESIA_REQUIRE(v >= 0 && v < m.n_vertices, "vertex " << v << " is out of range");
+  Tracer t{m, vertices};
+  const V3 dir{direction[0], direction[1], direction[2]};
+  index_t best = -1;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
+    const index_t f = m.vertex_faces[k];
+    const int c = corner_of(m, f, v);
+    const V3 p = t.pos(v), a = sub(t.corner(f, (c + 1) % 3), p), b = sub(t.corner(f, (c + 2) % 3), p);
+    const V3 n = t.normal(f);
+    const V3 d = sub(dir, mul(dot(dir, n), n));
+    // d = α a + β b in the face plane (2x2 normal equations); inside the wedge when α, β ≥ 0.
+    const double aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), ad = dot(a, d), bd = dot(b, d);
+    const double det = aa * bb - ab * ab;
+    if (!(det > 0)) continue;
+    const double alpha = (bb * ad - ab * bd) / det, beta = (aa * bd - ab * ad) / det;
+    const double score = std::min(alpha, beta);
+    if (score > best_score) best_score = score, best = f;
+  }
+  return best;
+}
 
 TraceOutput trace_geodesic(const MeshConnectivity& m, const double* vertices, const TraceStep& start,
                            const double direction[3], const TraceOptions& o) {
@@ -146,13 +164,13 @@ TraceOutput trace_geodesic(const MeshConnectivity& m, const double* vertices, co
       double total = 0;
       for (index_t k = begin; k < end; ++k) {
         const index_t g = m.vertex_faces[k];
-        const int c = t.corner_of(g, vtx);
+        const int c = corner_of(m, g, vtx);
         const V3 e1 = sub(t.corner(g, (c + 1) % 3), t.pos(vtx)), e2 = sub(t.corner(g, (c + 2) % 3), t.pos(vtx));
         total += std::atan2(norm(cross(e1, e2)), dot(e1, e2));
       }
       // Angle of `back` from f's edge (vtx -> next corner) inside f (may lie outside f's wedge).
       index_t g = f;
-      int c = t.corner_of(g, vtx);
+      int c = corner_of(m, g, vtx);
       V3 e1 = sub(t.corner(g, (c + 1) % 3), t.pos(vtx));
       const V3 ng = t.normal(g);
       double phi = std::atan2(dot(cross(e1, back), ng), dot(e1, back));  // CCW from e1
@@ -177,7 +195,7 @@ TraceOutput trace_geodesic(const MeshConnectivity& m, const double* vertices, co
         const index_t h = t.across(g, vtx, w);
         if (h < 0) { out.hit_boundary = true; break; }
         g = h;
-        c = t.corner_of(g, vtx);
+        c = corner_of(m, g, vtx);
       }
       if (out.hit_boundary) break;
       cur = TraceStep{g, {0, 0, 0}};
@@ -193,8 +211,8 @@ TraceOutput trace_geodesic(const MeshConnectivity& m, const double* vertices, co
     const double l = norm(d);
     d = mul(1 / l, d);
     TraceStep next{g, {0, 0, 0}};
-    next.bary[t.corner_of(g, va)] = cur.bary[ka];
-    next.bary[t.corner_of(g, vb)] = cur.bary[kb];
+    next.bary[corner_of(m, g, va)] = cur.bary[ka];
+    next.bary[corner_of(m, g, vb)] = cur.bary[kb];
     cur = next;
   }
   for (int k = 0; k < 3; ++k) out.end_direction[k] = d[k];

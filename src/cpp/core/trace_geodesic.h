@@ -26,6 +26,10 @@ struct TraceOutput {
   double end_direction[3] = {0, 0, 0};  // unit direction at the end, in 3D
 };
 
+// The face around vertex v whose corner wedge holds the 3D direction (projected onto each incident
+// face's plane; the best fit when none holds it exactly); -1 for an unreferenced vertex.
+index_t vertex_start_face(const MeshConnectivity& mesh, const double* vertices, index_t v, const double direction[3]);
+
 // vertices (n, 3); the start is (face, barycentric); direction a 3D vector (projected onto the
 // start face's plane; its length is ignored).
 TraceOutput trace_geodesic(const MeshConnectivity& mesh, const double* vertices, const TraceStep& start,

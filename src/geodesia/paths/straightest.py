@@ -3,6 +3,7 @@ polyhedral surfaces", 1998)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -10,38 +11,44 @@ import numpy as np
 from .. import _core
 from ..errors import InputError
 from ..mesh import TriangleMesh
-from ..points import SurfacePoint, SurfacePoints, as_points
+from ..points import _BARY_NEGATIVE_TOL, _BARY_SUM_TOL, _VERTEX_SNAP_TOL, SurfacePoint, SurfacePoints, as_points
 from ..results import Path, TraceResult
 
 __all__ = ["trace_geodesic", "trace_geodesics", "exp_map"]
 
 
-def _start_face(mesh: TriangleMesh, pts, direction: np.ndarray, where: str) -> tuple[int, np.ndarray]:
+def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) -> tuple[int, np.ndarray]:
     """(face, barycentric) to start from: a face point as is; a vertex in the incident face whose
-    corner wedge contains the direction."""
-    if not pts.is_vertex[0]:
-        return int(pts.face[0]), pts.bary[0]
-    v = int(pts.vertex[0])
-    faces = mesh.vertex_faces(v)
-    if len(faces) == 0:
+    corner wedge contains the direction (chosen in C++). Plain vertex indices and single
+    `SurfacePoint`s skip the general point parser (this is a per-call hot path)."""
+    if isinstance(start, (int, np.integer)) and not isinstance(start, (bool, np.bool_)):
+        v = int(start)
+        if not 0 <= v < mesh.n_vertices:
+            raise InputError(f"{where}: start vertex {v} is out of range [0, {mesh.n_vertices})")
+    elif isinstance(start, SurfacePoint) and isinstance(start.face, (int, np.integer)):
+        f, b = int(start.face), start.barycentric
+        if not 0 <= f < mesh.n_faces:
+            raise InputError(f"{where}: start face {f} is out of range for a mesh with {mesh.n_faces} faces")
+        if len(b) != 3 or not all(math.isfinite(x) for x in b) or min(b) < -_BARY_NEGATIVE_TOL \
+                or abs(sum(b) - 1.0) > _BARY_SUM_TOL:
+            raise InputError(f"{where}: start barycentric {list(b)} must be 3 finite numbers >= 0 summing to 1")
+        w = np.clip(np.array(b, dtype=np.float64), 0.0, None)
+        w /= w.sum()
+        k = int(np.argmax(w))
+        if w[k] < 1.0 - _VERTEX_SNAP_TOL:
+            return f, w
+        v = int(mesh.faces[f, k])
+    else:
+        pts = as_points(mesh, start, where, name="start")
+        if len(pts) != 1:
+            raise InputError(f"{where}: give one start point")
+        if not pts.is_vertex[0]:
+            return int(pts.face[0]), pts.bary[0]
+        v = int(pts.vertex[0])
+    face = _core.vertex_start_face(mesh.connectivity, mesh.vertices, v, direction)
+    if face < 0:
         raise InputError(f"{where}: vertex {v} is unreferenced")
-    best, best_score = None, -np.inf
-    for f in faces:
-        c = int(np.flatnonzero(mesh.faces[f] == v)[0])
-        p = mesh.vertices[v]
-        a, b = mesh.vertices[mesh.faces[f, (c + 1) % 3]] - p, mesh.vertices[mesh.faces[f, (c + 2) % 3]] - p
-        n = mesh.face_normals[f]
-        d = direction - (direction @ n) * n
-        # Inside the wedge: d is a non-negative combination of a and b.
-        try:
-            coef = np.linalg.lstsq(np.stack([a, b], 1), d, rcond=None)[0]
-        except np.linalg.LinAlgError:
-            continue
-        score = min(coef) - np.linalg.norm(np.stack([a, b], 1) @ coef - d)
-        if score > best_score:
-            best, best_score = f, score
-    bary = (mesh.faces[best] == v).astype(float)
-    return int(best), bary
+    return int(face), (mesh.faces[face] == v).astype(np.float64)
 
 
 def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float) -> TraceResult:
@@ -73,13 +80,9 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
         raise InputError(f"{where}: direction must be a non-zero finite 3D vector; got {direction!r}")
     if not (np.isfinite(length) and length >= 0):
         raise InputError(f"{where}: length must be >= 0; got {length!r}")
-    pts = as_points(mesh, start, where, name="start")
-    if len(pts) != 1:
-        raise InputError(f"{where}: give one start point")
-    face, bary = _start_face(mesh, pts, d, where)
+    face, bary = _start(mesh, start, d, where)
     faces, barys, travelled, boundary, end_dir = _core.trace_geodesic(
-        mesh.connectivity, np.ascontiguousarray(mesh.vertices), face, np.ascontiguousarray(bary, dtype=np.float64),
-        d, float(length), 0)
+        mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
     sp = SurfacePoints(faces, barys)
     points = np.einsum("kc,kcd->kd", barys, mesh.vertices[mesh.faces[faces]])
     points.flags.writeable = False
