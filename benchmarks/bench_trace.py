@@ -43,10 +43,22 @@ def bench(name, mesh, n):
     t_batch = time.perf_counter() - t0
     ends_batch = np.einsum("kc,kcd->kd", batch.end_point.barycentric, mesh.vertices[mesh.faces[batch.end_point.faces]])
     assert np.allclose(ends_batch, np.array(ends_ours), atol=1e-12)
+    # Vertex starts: potpourri3d projects the 3D direction onto its own vertex tangent plane, we onto
+    # the face whose corner holds it, so only the times compare.
+    verts = rng.integers(0, mesh.n_vertices, n)
+    vdirs = rng.normal(size=(n, 3))
+    t0 = time.perf_counter()
+    for v, d in zip(verts, vdirs):
+        gd.trace_geodesic(mesh, int(v), d, L)
+    t_vert = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for v, d in zip(verts, vdirs):
+        tracer.trace_geodesic_from_vertex(int(v), d / np.linalg.norm(d) * L)
+    t_vert_pp = time.perf_counter() - t0
     diff = np.linalg.norm(np.array(ends_ours) - np.array(ends_pp), axis=1) / mesh.diagonal
     print(f"{name:20s} {mesh.n_faces:7d} F  per trace ours {t_ours / n * 1e6:.0f} µs, potpourri3d {t_pp / n * 1e6:.0f} µs "
           f"(ratio {t_ours / t_pp:.2f}); batched {t_batch / n * 1e6:.0f} µs (ratio {t_batch / t_pp:.2f}); end points agree within 1e-6·diag on {np.mean(diff < 1e-6):.0%}, "
-          f"median gap {np.median(diff):.1e}·diag")
+          f"median gap {np.median(diff):.1e}·diag; from vertices ours/potpourri3d {t_vert / t_vert_pp:.2f}")
 
 
 def main():

@@ -57,6 +57,16 @@ class SurfacePoints:
         object.__setattr__(self, "faces", f)
         object.__setattr__(self, "barycentric", b)
 
+    @classmethod
+    def _trusted(cls, faces: np.ndarray, barycentric: np.ndarray) -> "SurfacePoints":
+        """Wrap fresh int64 (k,) / float64 (k, 3) arrays from the core without copying or checks."""
+        self = object.__new__(cls)
+        faces.flags.writeable = False
+        barycentric.flags.writeable = False
+        object.__setattr__(self, "faces", faces)
+        object.__setattr__(self, "barycentric", barycentric)
+        return self
+
     def __len__(self) -> int:
         return len(self.faces)
 

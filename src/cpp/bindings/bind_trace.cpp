@@ -53,8 +53,14 @@ void bind_trace(nb::module_& m) {
           for (int j = 0; j < 3; ++j) b[3 * i + j] = r.points[i].bary[j];
         }
         std::vector<double> end_dir(r.end_direction, r.end_direction + 3);
+        std::vector<double> positions(3 * k, 0.0);  // saves the caller a numpy pass per call
+        for (std::size_t i = 0; i < k; ++i)
+          for (int c = 0; c < 3; ++c) {
+            const double* v = vertices.data() + 3 * std::size_t(mesh.faces[3 * std::size_t(faces[i]) + c]);
+            for (int j = 0; j < 3; ++j) positions[3 * i + j] += b[3 * i + c] * v[j];
+          }
         return std::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(b), {k, 3}), r.length, r.hit_boundary,
-                               to_numpy(std::move(end_dir)));
+                               to_numpy(std::move(end_dir)), to_numpy(std::move(positions), {k, 3}));
       },
       nb::arg("mesh"), nb::arg("vertices"), nb::arg("face"), nb::arg("bary"), nb::arg("direction"), nb::arg("length"),
       nb::arg("max_steps"));

@@ -32,11 +32,12 @@ def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) ->
         if len(b) != 3 or not all(math.isfinite(x) for x in b) or min(b) < -_BARY_NEGATIVE_TOL \
                 or abs(sum(b) - 1.0) > _BARY_SUM_TOL:
             raise InputError(f"{where}: start barycentric {list(b)} must be 3 finite numbers >= 0 summing to 1")
-        w = np.clip(np.array(b, dtype=np.float64), 0.0, None)
-        w /= w.sum()
-        k = int(np.argmax(w))
+        w = [max(x, 0.0) for x in b]
+        total = w[0] + w[1] + w[2]
+        w = [x / total for x in w]
+        k = max(range(3), key=w.__getitem__)
         if w[k] < 1.0 - _VERTEX_SNAP_TOL:
-            return f, w
+            return f, np.array(w)
         v = int(mesh.faces[f, k])
     else:
         pts = as_points(mesh, start, where, name="start")
@@ -76,18 +77,18 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
     if not mesh.is_consistently_oriented:
         raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
     d = np.asarray(direction, dtype=np.float64).reshape(-1)
-    if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
+    dx = d.tolist()
+    if len(dx) != 3 or not all(math.isfinite(x) for x in dx) or not math.hypot(*dx) > 0:
         raise InputError(f"{where}: direction must be a non-zero finite 3D vector; got {direction!r}")
-    if not (np.isfinite(length) and length >= 0):
+    if not (math.isfinite(length) and length >= 0):
         raise InputError(f"{where}: length must be >= 0; got {length!r}")
     face, bary = _start(mesh, start, d, where)
-    faces, barys, travelled, boundary, end_dir = _core.trace_geodesic(
+    faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic(
         mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
-    sp = SurfacePoints(faces, barys)
-    points = np.einsum("kc,kcd->kd", barys, mesh.vertices[mesh.faces[faces]])
     points.flags.writeable = False
-    path = Path(points=points, surface_points=sp, length=float(travelled), closed=False)
-    return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), np.asarray(end_dir), float(travelled), bool(boundary))
+    path = Path(points=points, surface_points=SurfacePoints._trusted(faces.astype(np.int64), barys),
+                length=float(travelled), closed=False)
+    return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), end_dir, float(travelled), bool(boundary))
 
 
 def trace_geodesics(mesh: TriangleMesh, starts: Any, directions: Any, lengths: Any) -> TraceResult:
