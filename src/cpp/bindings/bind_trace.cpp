@@ -46,7 +46,7 @@ void bind_trace(nb::module_& m) {
           r = geodesia::trace_geodesic(mesh, vertices.data(), start, dir, o);
         }
         const std::size_t k = r.points.size();
-        std::vector<geodesia::index_t> faces(k);
+        std::vector<std::int64_t> faces(k);  // int64: what SurfacePoints stores, so no copy in Python
         std::vector<double> b(3 * k);
         for (std::size_t i = 0; i < k; ++i) {
           faces[i] = r.points[i].face;

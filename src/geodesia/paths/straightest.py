@@ -29,8 +29,8 @@ def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) ->
         f, b = int(start.face), start.barycentric
         if not 0 <= f < mesh.n_faces:
             raise InputError(f"{where}: start face {f} is out of range for a mesh with {mesh.n_faces} faces")
-        if len(b) != 3 or not all(math.isfinite(x) for x in b) or min(b) < -_BARY_NEGATIVE_TOL \
-                or abs(sum(b) - 1.0) > _BARY_SUM_TOL:
+        total = math.fsum(b) if len(b) == 3 else math.nan  # NaN or inf anywhere makes this fail
+        if not (abs(total - 1.0) <= _BARY_SUM_TOL and min(b) >= -_BARY_NEGATIVE_TOL):
             raise InputError(f"{where}: start barycentric {list(b)} must be 3 finite numbers >= 0 summing to 1")
         w = [max(x, 0.0) for x in b]
         total = w[0] + w[1] + w[2]
@@ -86,7 +86,7 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
     faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic(
         mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
     points.flags.writeable = False
-    path = Path(points=points, surface_points=SurfacePoints._trusted(faces.astype(np.int64), barys),
+    path = Path(points=points, surface_points=SurfacePoints._trusted(faces, barys),
                 length=float(travelled), closed=False)
     return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), end_dir, float(travelled), bool(boundary))
 
