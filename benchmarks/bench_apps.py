@@ -1,8 +1,10 @@
-"""Applications: farthest point sampling and Voronoi diagrams on real meshes.
+"""Applications: farthest point sampling, Voronoi diagrams and geodesic remeshing on real meshes.
 
 FPS of 1,000 samples with the local update (propagation bounded by the current covering radius)
 against the naive loop (a full propagation per sample), in the same run; the time per sample as
-sampling proceeds shows the local update at work. No peer library offers these in Python.
+sampling proceeds shows the local update at work. Remeshing to 5 × n vertices: its time, the share
+spent in the sampling's distance queries, and the triangle quality. No peer library offers these
+in Python.
 
     python benchmarks/bench_apps.py stanford-bunny.obj macaque_147k.ply
     python benchmarks/bench_apps.py --smoke
@@ -57,6 +59,16 @@ def bench(name, mesh, n):
           f"(ratio {t_local / t_naive:.3f}, same samples: {same}); final radius {fps.radii[-1]:.4g}")
     print(f"{'':20s} per-sample solve: " + ", ".join(f"#{k}: {t * 1e3:.2f} ms" for k, t in blocks)
           + f"; Voronoi of 100 seeds with boundaries: {t_vor:.2f} s ({len(vd.boundaries)} adjacent pairs)")
+    t0 = time.perf_counter()
+    gd.farthest_point_sampling(mesh, 5 * n, start=start)
+    t_fps5 = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    remesh = gd.geodesic_remesh(mesh, 5 * n)
+    t_remesh = time.perf_counter() - t0
+    out = remesh.mesh
+    print(f"{'':20s} remesh to {5 * n}: {t_remesh:.2f} s ({t_fps5 / t_remesh:.0%} in the sampling's distance "
+          f"queries), {out.n_vertices} V ({remesh.added} added by the topology fixes), chi {out.euler_characteristic} "
+          f"= input {mesh.euler_characteristic}, mean smallest angle {np.degrees(out.corner_angles.min(1)).mean():.1f} deg")
 
 
 def main():

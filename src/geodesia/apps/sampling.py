@@ -11,7 +11,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ._solvers import make_solver, supports_max_distance
 
-__all__ = ["SamplingResult", "farthest_point_sampling"]
+__all__ = ["SamplingResult", "farthest_point_sampling", "FarthestSampler"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,6 +31,47 @@ class SamplingResult:
     radii: np.ndarray
     distance: np.ndarray
     labels: np.ndarray
+
+
+def weighted_edge_lengths(mesh: TriangleMesh, weights: Any, where: str, name: str) -> np.ndarray:
+    """Edge lengths under the conformal metric W(x)·|dx| (W per vertex, averaged on each edge)."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (mesh.n_vertices,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise InputError(f"{where}: {name} must be {mesh.n_vertices} positive finite weights")
+    e = np.asarray(mesh.edges)
+    return np.asarray(mesh.edge_lengths) * 0.5 * (w[e[:, 0]] + w[e[:, 1]])
+
+
+class FarthestSampler:
+    """Samples with the distance to, and label of, the nearest one; each new sample's propagation
+    stops at ``max_distance`` = its current distance bound (the local update of Peyré & Cohen)."""
+
+    def __init__(self, solver: Any, mesh: TriangleMesh):
+        self.solver, self.bounded = solver, supports_max_distance(solver)
+        self.referenced = np.asarray(mesh.vertex_components) >= 0
+        self.samples: list[int] = []
+        self.distance = np.full(mesh.n_vertices, np.inf)
+        self.labels = np.full(mesh.n_vertices, -1, dtype=np.int64)
+
+    def add(self, v: int, radius: float = np.inf) -> None:
+        """Add vertex ``v``; only vertices nearer than ``radius`` to it can change."""
+        if self.bounded and np.isfinite(radius):
+            new = self.solver.distance(v, max_distance=radius)
+        else:
+            new = self.solver.distance(v)
+        closer = new < self.distance
+        self.distance[closer] = new[closer]
+        self.labels[closer] = len(self.samples)
+        self.samples.append(int(v))
+
+    def farthest(self) -> tuple[int, float]:
+        """The vertex farthest from the samples and its distance (inf: another component)."""
+        unreached = np.flatnonzero(self.referenced & ~np.isfinite(self.distance))
+        if len(unreached):
+            return int(unreached[0]), np.inf
+        reach = np.where(np.isfinite(self.distance), self.distance, -np.inf)
+        far = int(np.argmax(reach))
+        return far, float(reach[far])
 
 
 def farthest_point_sampling(mesh: TriangleMesh, n: int | None = None, *, epsilon: float | None = None,
@@ -56,43 +97,24 @@ def farthest_point_sampling(mesh: TriangleMesh, n: int | None = None, *, epsilon
         raise InputError(f"{where}: n must be an integer >= 1; got {n!r}")
     if epsilon is not None and not (np.isfinite(epsilon) and epsilon > 0):
         raise InputError(f"{where}: epsilon must be > 0; got {epsilon!r}")
-    options = {}
-    if metric is not None:
-        w = np.asarray(metric, dtype=np.float64)
-        if w.shape != (mesh.n_vertices,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-            raise InputError(f"{where}: metric must be {mesh.n_vertices} positive finite weights")
-        e = np.asarray(mesh.edges)
-        options["edge_lengths"] = np.asarray(mesh.edge_lengths) * 0.5 * (w[e[:, 0]] + w[e[:, 1]])
-    solver = make_solver(mesh, method, where, **options)
-    bounded = supports_max_distance(solver)
+    options = {} if metric is None else {"edge_lengths": weighted_edge_lengths(mesh, metric, where, "metric")}
     labels_of = np.asarray(mesh.vertex_components)
     if start is None:
         largest = int(np.argmax(np.bincount(labels_of[labels_of >= 0])))
         start = int(np.random.default_rng(seed).choice(np.flatnonzero(labels_of == largest)))
     elif not 0 <= int(start) < mesh.n_vertices or labels_of[int(start)] < 0:
         raise InputError(f"{where}: start={start} is not a referenced vertex")
-    samples = [int(start)]
-    dist = solver.distance(samples[0]).copy()
-    labels = np.where(np.isfinite(dist), 0, -1)
+    sampler = FarthestSampler(make_solver(mesh, method, where, **options), mesh)
+    sampler.add(int(start))
     radii = []
     limit = n if n is not None else mesh.n_vertices
-    referenced = labels_of >= 0
     while True:
-        unreached = np.flatnonzero(referenced & ~np.isfinite(dist))
-        if len(unreached):  # another component: its vertices are infinitely far
-            far, radius = int(unreached[0]), np.inf
-        else:
-            reach = np.where(np.isfinite(dist), dist, -np.inf)
-            far = int(np.argmax(reach))
-            radius = float(reach[far])
+        far, radius = sampler.farthest()
         radii.append(radius)
-        if len(samples) >= limit or (epsilon is not None and radius <= epsilon) or radius <= 0:
+        if len(sampler.samples) >= limit or (epsilon is not None and radius <= epsilon) or radius <= 0:
             break
-        new = solver.distance(far, max_distance=radius) if bounded and np.isfinite(radius) else solver.distance(far)
-        closer = new < dist
-        dist[closer] = new[closer]
-        labels[closer] = len(samples)
-        samples.append(far)
+        sampler.add(far, radius)
+    samples, dist, labels = sampler.samples, sampler.distance, sampler.labels
     out = SamplingResult(np.array(samples, dtype=np.int64), np.array(radii), dist, labels)
     for a in (out.samples, out.radii, out.distance, out.labels):
         a.flags.writeable = False
