@@ -89,3 +89,43 @@ def test_bad_input():
         gd.geodesic_remesh(book, 4)
     with pytest.raises(gd.SolverError):
         gd.geodesic_remesh(ex.torus(64, 32), 4, max_added=0)  # 4 samples cannot triangulate a torus
+
+
+def _max_opposite_angle_sum(vertices2d, faces):
+    """The largest α + β over interior edges of a planar triangulation."""
+    m = gd.TriangleMesh(np.column_stack([vertices2d, np.zeros(len(vertices2d))]), faces)
+    sums = {}
+    for f, angles in zip(range(m.n_faces), m.corner_angles):
+        for i in range(3):
+            sums.setdefault(int(m.face_edges[f, i]), []).append(angles[(i + 2) % 3])
+    return max(sum(v) for v in sums.values() if len(v) == 2)
+
+
+def test_grid_mesh_isotropic_covers_the_square():
+    r = gd.grid.geodesic_mesh((81, 81), 80, spacing=1 / 80)
+    out = r.mesh
+    assert out.is_manifold and out.euler_characteristic == 1 and len(out.boundary_loops) == 1
+    assert out.face_areas.sum() == pytest.approx(1.0, rel=1e-9)  # the corners are samples
+    assert _max_opposite_angle_sum(out.vertices[:, :2], out.faces) <= np.pi + 1e-9
+
+
+def test_grid_mesh_anisotropic_metric_stretches_triangles():
+    H = np.diag([1.0, 9.0])  # lengths along y count 3x: cells are 3x shorter in y
+    r = gd.grid.geodesic_mesh((81, 81), 80, spacing=1 / 80, metric=H)
+    out = r.mesh
+    assert out.is_manifold and out.euler_characteristic == 1
+    e = out.vertices[out.edges[:, 1]] - out.vertices[out.edges[:, 0]]
+    assert 2.0 < np.abs(e[:, 0]).mean() / np.abs(e[:, 1]).mean() < 4.0
+    # Delaunay in the metric: map by H^(1/2) and check the empty-circle angle condition.
+    mapped = out.vertices[:, :2] * np.array([1.0, 3.0])
+    assert _max_opposite_angle_sum(mapped, out.faces) <= np.pi + 0.35
+
+
+def test_grid_mesh_cost_refines_where_it_is_high():
+    x = np.linspace(0, 1, 81)[:, None] * np.ones((1, 81))
+    r = gd.grid.geodesic_mesh((81, 81), 80, spacing=1 / 80, cost=1 + 4 * x)
+    assert np.mean(r.mesh.vertices[:, 0] > 0.5) > 0.65
+    with pytest.raises(gd.InputError, match="shape"):
+        gd.grid.geodesic_mesh((10, 10, 10), 20)
+    with pytest.raises(gd.InputError, match="n must"):
+        gd.grid.geodesic_mesh((10, 10), 2)

@@ -16,7 +16,7 @@ from ..mesh import TriangleMesh
 from ._solvers import make_solver
 from .sampling import FarthestSampler, weighted_edge_lengths
 
-__all__ = ["RemeshResult", "geodesic_remesh"]
+__all__ = ["RemeshResult", "geodesic_remesh", "remesh_from_sampler"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +77,15 @@ def geodesic_remesh(mesh: TriangleMesh, n: int, *, method: str = "fast_marching"
         weights = _curvature_density(mesh) if isinstance(density, str) and density == "curvature" else density
         options["edge_lengths"] = weighted_edge_lengths(mesh, weights, where, "density")
     sampler = FarthestSampler(make_solver(mesh, method, where, **options), mesh)
+    return remesh_from_sampler(mesh, sampler, n, seed=seed, max_added=max_added, delaunay_flips=delaunay_flips,
+                               where=where)
+
+
+def remesh_from_sampler(mesh: TriangleMesh, sampler: FarthestSampler, n: int, *, seed: int = 0,
+                        max_added: int | None = None, delaunay_flips: bool = True,
+                        where: str = "geodesic_remesh") -> RemeshResult:
+    """The remeshing loop on any distance (the sampler's solver): sample, check, fix, dualise."""
+    referenced = np.asarray(mesh.vertex_components) >= 0
     boundary = np.flatnonzero(np.asarray(mesh.is_boundary_vertex) & referenced)
     if len(boundary):
         start = int(boundary[0])
