@@ -78,6 +78,16 @@ def test_path_command_every_shortest_method(mesh_file, tmp_path, method):
     assert np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() == pytest.approx(exact, rel=1e-6)
 
 
+def test_remesh_command(tmp_path, capsys):
+    src = tmp_path / "sphere.obj"
+    gd.save(src, gd.examples.icosphere(3))
+    out = tmp_path / "remeshed.ply"
+    assert main(["remesh", str(src), "-n", "80", "-o", str(out)]) == 0
+    m = gd.load(out)
+    assert m.n_vertices >= 80 and m.euler_characteristic == 2 and m.is_manifold
+    assert "remeshed to" in capsys.readouterr().out
+
+
 def test_path_and_pairwise_commands(mesh_file, tmp_path, capsys):
     out = tmp_path / "p.npy"
     assert main(["path", str(mesh_file), "-s", "0", "-t", "50", "-o", str(out)]) == 0

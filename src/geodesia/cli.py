@@ -126,6 +126,21 @@ def _cmd_path(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_remesh(args: argparse.Namespace) -> int:
+    from .apps import geodesic_remesh
+
+    mesh = _load_quietly(args.mesh)
+    t0 = time.perf_counter()
+    result = geodesic_remesh(mesh, args.n, method=args.method, density="curvature" if args.adaptive else None)
+    seconds = time.perf_counter() - t0
+    out = result.mesh
+    print(f"remeshed to {out.n_vertices} vertices, {out.n_faces} faces ({result.added} added by topology fixes; "
+          f"Euler characteristic {out.euler_characteristic}) in {seconds:.2f} s")
+    save(args.output, out)
+    print(f"wrote {args.output}")
+    return 0
+
+
 def _cmd_pairwise(args: argparse.Namespace) -> int:
     from .scale import pairwise_distances
 
@@ -223,6 +238,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", "-m", default="fast_marching", choices=sorted(PATH_METHODS))
     p.add_argument("--output", "-o", help=".npy or text file of the path's (k, 3) points")
     p.set_defaults(run=_cmd_path)
+
+    p = sub.add_parser("remesh", help="geodesic Delaunay remeshing with n well-spread vertices")
+    p.add_argument("mesh")
+    p.add_argument("-n", type=int, required=True, help="number of vertices (a few more may be added)")
+    p.add_argument("--method", "-m", default="fast_marching", choices=sorted(SOLVERS))
+    p.add_argument("--adaptive", action="store_true", help="denser where the mean curvature is high")
+    p.add_argument("--output", "-o", required=True, help="output mesh (.obj, .off, .ply, .stl, ...)")
+    p.set_defaults(run=_cmd_remesh)
 
     p = sub.add_parser("pairwise", help="a distance matrix (sources x all vertices)")
     p.add_argument("mesh")

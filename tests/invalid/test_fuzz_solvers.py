@@ -72,4 +72,11 @@ def test_random_meshes_through_every_solver(seed):
                     assert np.isfinite(c.points).all() and c.length >= exact[t] * (1 - 1e-9)
         except (ValueError, TypeError, RuntimeError):
             pass
+        try:  # remeshing: a valid mesh or a named error
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = gd.geodesic_remesh(mesh, 4, max_added=20)
+            assert r.mesh.is_manifold
+        except (ValueError, TypeError, RuntimeError):
+            pass
     assert ran >= 5  # most random soups are refused (repeated vertices, duplicates): that is the point
