@@ -1,7 +1,8 @@
 """Straightest geodesics: geodesia vs potpourri3d's GeodesicTracer, same traces, same run.
 
 200 traces from random face points, random tangent directions, length 0.5 × bounding-box diagonal
-(as in PEERS.md); the time per trace (ratio ours / potpourri3d) and how far the end points differ.
+(as in PEERS.md); the time per trace (ratio ours / potpourri3d, medians of 5 alternating runs) and
+how far the end points differ; the same for vertex starts (times only).
 
     python benchmarks/bench_trace.py [meshes...]
     python benchmarks/bench_trace.py --smoke
@@ -16,7 +17,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import machine, mesh_paths
+from _common import machine, mesh_paths, timed, timed_pair
 
 
 def bench(name, mesh, n):
@@ -31,30 +32,23 @@ def bench(name, mesh, n):
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     L = 0.5 * mesh.diagonal
     tracer = pp3d.GeodesicTracer(np.asarray(mesh.vertices), np.asarray(mesh.faces))
-    t0 = time.perf_counter()
-    ends_ours = [gd.trace_geodesic(mesh, gd.SurfacePoint(int(f), b), d, L).path.points[-1]
-                 for f, b, d in zip(faces, bary, dirs)]
-    t_ours = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    ends_pp = [np.asarray(tracer.trace_geodesic_from_face(int(f), b, d * L))[-1] for f, b, d in zip(faces, bary, dirs)]
-    t_pp = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    batch = gd.trace_geodesics(mesh, gd.SurfacePoints(faces, bary), dirs, L)
-    t_batch = time.perf_counter() - t0
+    # Medians of alternating runs (the machine is noisy).
+    t_ours, t_pp, ends_ours, ends_pp = timed_pair(
+        lambda: [gd.trace_geodesic(mesh, gd.SurfacePoint(int(f), b), d, L).path.points[-1]
+                 for f, b, d in zip(faces, bary, dirs)],
+        lambda: [np.asarray(tracer.trace_geodesic_from_face(int(f), b, d * L))[-1] for f, b, d in zip(faces, bary, dirs)],
+        5)
+    t_batch, _, batch = timed(lambda: gd.trace_geodesics(mesh, gd.SurfacePoints(faces, bary), dirs, L), 5)
     ends_batch = np.einsum("kc,kcd->kd", batch.end_point.barycentric, mesh.vertices[mesh.faces[batch.end_point.faces]])
     assert np.allclose(ends_batch, np.array(ends_ours), atol=1e-12)
     # Vertex starts: potpourri3d projects the 3D direction onto its own vertex tangent plane, we onto
     # the face whose corner holds it, so only the times compare.
     verts = rng.integers(0, mesh.n_vertices, n)
     vdirs = rng.normal(size=(n, 3))
-    t0 = time.perf_counter()
-    for v, d in zip(verts, vdirs):
-        gd.trace_geodesic(mesh, int(v), d, L)
-    t_vert = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for v, d in zip(verts, vdirs):
-        tracer.trace_geodesic_from_vertex(int(v), d / np.linalg.norm(d) * L)
-    t_vert_pp = time.perf_counter() - t0
+    t_vert, t_vert_pp, _, _ = timed_pair(
+        lambda: [gd.trace_geodesic(mesh, int(v), d, L) for v, d in zip(verts, vdirs)],
+        lambda: [tracer.trace_geodesic_from_vertex(int(v), d / np.linalg.norm(d) * L) for v, d in zip(verts, vdirs)],
+        5)
     diff = np.linalg.norm(np.array(ends_ours) - np.array(ends_pp), axis=1) / mesh.diagonal
     print(f"{name:20s} {mesh.n_faces:7d} F  per trace ours {t_ours / n * 1e6:.0f} µs, potpourri3d {t_pp / n * 1e6:.0f} µs "
           f"(ratio {t_ours / t_pp:.2f}); batched {t_batch / n * 1e6:.0f} µs (ratio {t_batch / t_pp:.2f}); end points agree within 1e-6·diag on {np.mean(diff < 1e-6):.0%}, "

@@ -35,6 +35,14 @@ class SurfacePoint:
         object.__setattr__(self, "face", face)
         object.__setattr__(self, "barycentric", tuple(float(x) for x in np.asarray(barycentric, dtype=float).ravel()))
 
+    @classmethod
+    def _trusted(cls, face: int, barycentric: tuple) -> "SurfacePoint":
+        """From the core's output, without conversions."""
+        self = object.__new__(cls)
+        object.__setattr__(self, "face", face)
+        object.__setattr__(self, "barycentric", barycentric)
+        return self
+
     def position(self, mesh: "TriangleMesh") -> np.ndarray:
         pts = as_points(mesh, self, "SurfacePoint.position")
         return pts.positions(mesh)[0]

@@ -4,6 +4,7 @@
 #include <nanobind/stl/tuple.h>
 
 #include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include "numpy_util.h"
@@ -15,55 +16,72 @@ using geodesia::bindings::to_numpy;
 template <class T, int D>
 using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
 
+namespace {
+
+void check_vertices(const geodesia::MeshConnectivity& mesh, const Array<double, 2>& vertices) {
+  if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
+    throw std::invalid_argument("vertices must be (n, 3)");
+}
+
+// Trace (GIL released) and return (faces, bary, length, hit_boundary, end_direction, positions).
+nb::tuple run_trace(const geodesia::MeshConnectivity& mesh, const Array<double, 2>& vertices,
+                    const geodesia::TraceStep& start, const double dir[3], double length, std::int64_t max_steps) {
+  geodesia::TraceOptions o;
+  o.length = length;
+  o.max_steps = max_steps;
+  geodesia::TraceOutput r;
+  {
+    nb::gil_scoped_release release;
+    r = geodesia::trace_geodesic(mesh, vertices.data(), start, dir, o);
+  }
+  const std::size_t k = r.points.size();
+  std::vector<std::int64_t> faces(k);  // int64: what SurfacePoints stores, so no copy in Python
+  std::vector<double> b(3 * k);
+  for (std::size_t i = 0; i < k; ++i) {
+    faces[i] = r.points[i].face;
+    for (int j = 0; j < 3; ++j) b[3 * i + j] = r.points[i].bary[j];
+  }
+  std::vector<double> end_dir(r.end_direction, r.end_direction + 3);
+  std::vector<double> positions(3 * k, 0.0);  // saves the caller a numpy pass per call
+  for (std::size_t i = 0; i < k; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double* v = vertices.data() + 3 * std::size_t(mesh.faces[3 * std::size_t(faces[i]) + c]);
+      for (int j = 0; j < 3; ++j) positions[3 * i + j] += b[3 * i + c] * v[j];
+    }
+  return nb::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(b), {k, 3}), r.length, r.hit_boundary,
+                        to_numpy(std::move(end_dir)), to_numpy(std::move(positions), {k, 3}));
+}
+
+}  // namespace
+
 void bind_trace(nb::module_& m) {
-  m.def(
-      "vertex_start_face",
-      [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t v,
-         Array<double, 1> direction) {
-        if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
-          throw std::invalid_argument("vertices must be (n, 3)");
-        if (direction.shape(0) != 3) throw std::invalid_argument("direction needs 3 values");
-        const double dir[3] = {direction(0), direction(1), direction(2)};
-        return geodesia::vertex_start_face(mesh, vertices.data(), v, dir);
-      },
-      nb::arg("mesh"), nb::arg("vertices"), nb::arg("vertex"), nb::arg("direction"),
-      "The face around the vertex whose corner wedge holds the direction.");
   m.def(
       "trace_geodesic",
       [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t face,
          Array<double, 1> bary, Array<double, 1> direction, double length, std::int64_t max_steps) {
-        if (vertices.shape(0) != static_cast<std::size_t>(mesh.n_vertices) || vertices.shape(1) != 3)
-          throw std::invalid_argument("vertices must be (n, 3)");
+        check_vertices(mesh, vertices);
         if (bary.shape(0) != 3 || direction.shape(0) != 3) throw std::invalid_argument("bary and direction need 3 values");
-        geodesia::TraceOptions o;
-        o.length = length;
-        o.max_steps = max_steps;
         const geodesia::TraceStep start{face, {bary(0), bary(1), bary(2)}};
         const double dir[3] = {direction(0), direction(1), direction(2)};
-        geodesia::TraceOutput r;
-        {
-          nb::gil_scoped_release release;
-          r = geodesia::trace_geodesic(mesh, vertices.data(), start, dir, o);
-        }
-        const std::size_t k = r.points.size();
-        std::vector<std::int64_t> faces(k);  // int64: what SurfacePoints stores, so no copy in Python
-        std::vector<double> b(3 * k);
-        for (std::size_t i = 0; i < k; ++i) {
-          faces[i] = r.points[i].face;
-          for (int j = 0; j < 3; ++j) b[3 * i + j] = r.points[i].bary[j];
-        }
-        std::vector<double> end_dir(r.end_direction, r.end_direction + 3);
-        std::vector<double> positions(3 * k, 0.0);  // saves the caller a numpy pass per call
-        for (std::size_t i = 0; i < k; ++i)
-          for (int c = 0; c < 3; ++c) {
-            const double* v = vertices.data() + 3 * std::size_t(mesh.faces[3 * std::size_t(faces[i]) + c]);
-            for (int j = 0; j < 3; ++j) positions[3 * i + j] += b[3 * i + c] * v[j];
-          }
-        return std::make_tuple(to_numpy(std::move(faces)), to_numpy(std::move(b), {k, 3}), r.length, r.hit_boundary,
-                               to_numpy(std::move(end_dir)), to_numpy(std::move(positions), {k, 3}));
+        return run_trace(mesh, vertices, start, dir, length, max_steps);
       },
       nb::arg("mesh"), nb::arg("vertices"), nb::arg("face"), nb::arg("bary"), nb::arg("direction"), nb::arg("length"),
       nb::arg("max_steps"));
+  m.def(
+      "trace_geodesic_from_vertex",
+      [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, geodesia::index_t vertex,
+         Array<double, 1> direction, double length) {
+        check_vertices(mesh, vertices);
+        if (direction.shape(0) != 3) throw std::invalid_argument("direction needs 3 values");
+        const double dir[3] = {direction(0), direction(1), direction(2)};
+        const geodesia::index_t face = geodesia::vertex_start_face(mesh, vertices.data(), vertex, dir);
+        if (face < 0) throw std::invalid_argument("vertex " + std::to_string(vertex) + " is unreferenced");
+        geodesia::TraceStep start{face, {0, 0, 0}};
+        start.bary[geodesia::corner_of(mesh, face, vertex)] = 1;
+        return run_trace(mesh, vertices, start, dir, length, 0);
+      },
+      nb::arg("mesh"), nb::arg("vertices"), nb::arg("vertex"), nb::arg("direction"), nb::arg("length"),
+      "A trace from a vertex, leaving through the corner whose wedge holds the direction.");
   m.def(
       "trace_geodesics",
       [](const geodesia::MeshConnectivity& mesh, Array<double, 2> vertices, Array<geodesia::index_t, 1> faces,

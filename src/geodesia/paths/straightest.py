@@ -17,9 +17,9 @@ from ..results import Path, TraceResult
 __all__ = ["trace_geodesic", "trace_geodesics", "exp_map"]
 
 
-def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) -> tuple[int, np.ndarray]:
-    """(face, barycentric) to start from: a face point as is; a vertex in the incident face whose
-    corner wedge contains the direction (chosen in C++). Plain vertex indices and single
+def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) -> tuple[int, Any]:
+    """(face, barycentric) to start from, or (-1, vertex) for a vertex (its start corner, the one
+    whose wedge contains the direction, is chosen in C++). Plain vertex indices and single
     `SurfacePoint`s skip the general point parser (this is a per-call hot path)."""
     if isinstance(start, (int, np.integer)) and not isinstance(start, (bool, np.bool_)):
         v = int(start)
@@ -46,10 +46,7 @@ def _start(mesh: TriangleMesh, start: Any, direction: np.ndarray, where: str) ->
         if not pts.is_vertex[0]:
             return int(pts.face[0]), pts.bary[0]
         v = int(pts.vertex[0])
-    face = _core.vertex_start_face(mesh.connectivity, mesh.vertices, v, direction)
-    if face < 0:
-        raise InputError(f"{where}: vertex {v} is unreferenced")
-    return int(face), (mesh.faces[face] == v).astype(np.float64)
+    return -1, v  # a vertex start: (-1, vertex)
 
 
 def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float) -> TraceResult:
@@ -83,12 +80,20 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
     if not (math.isfinite(length) and length >= 0):
         raise InputError(f"{where}: length must be >= 0; got {length!r}")
     face, bary = _start(mesh, start, d, where)
-    faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic(
-        mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
+    if face < 0:  # a vertex: its start corner is chosen in C++
+        try:
+            faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic_from_vertex(
+                mesh.connectivity, mesh.vertices, int(bary), d, float(length))
+        except ValueError:
+            raise InputError(f"{where}: vertex {int(bary)} is unreferenced") from None
+    else:
+        faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic(
+            mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
     points.flags.writeable = False
     path = Path(points=points, surface_points=SurfacePoints._trusted(faces, barys),
                 length=float(travelled), closed=False)
-    return TraceResult(path, SurfacePoint(int(faces[-1]), barys[-1]), end_dir, float(travelled), bool(boundary))
+    return TraceResult(path, SurfacePoint._trusted(int(faces[-1]), tuple(barys[-1].tolist())), end_dir, float(travelled),
+                       bool(boundary))
 
 
 def trace_geodesics(mesh: TriangleMesh, starts: Any, directions: Any, lengths: Any) -> TraceResult:
