@@ -52,3 +52,21 @@ def example_mesh(request) -> gd.TriangleMesh:
         "torus": lambda: gd.examples.torus(12, 8),
         "plane_with_hole": lambda: gd.examples.plane_with_hole(11),
     }[request.param]()
+
+
+# The robustness matrix (tests/test_robustness_matrix.py) fills this: (method, mesh) -> outcome.
+ROBUSTNESS: dict = {}
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Print the robustness matrix (method x mesh: ok / named error / time) when it ran."""
+    if not ROBUSTNESS:
+        return
+    methods = sorted({m for m, _ in ROBUSTNESS})
+    meshes = sorted({n for _, n in ROBUSTNESS})
+    terminalreporter.write_sep("-", "robustness matrix (vertex and face-point sources)")
+    terminalreporter.write_line("| method | " + " | ".join(meshes) + " |")
+    terminalreporter.write_line("|---" * (len(meshes) + 1) + "|")
+    for m in methods:
+        cells = [ROBUSTNESS.get((m, n), "-") for n in meshes]
+        terminalreporter.write_line(f"| {m} | " + " | ".join(cells) + " |")

@@ -520,6 +520,16 @@ class TriangleMesh:
                 f"({len(self.nonmanifold_vertices)} non-manifold vertices in all)"
             )
 
+    def require_positive_edges(self, where: str) -> None:
+        """Raise `MeshError` naming the first edge of zero length (coincident vertices, or
+        coordinates so small that lengths underflow)."""
+        zero = np.flatnonzero(~(np.asarray(self.edge_lengths) > 0))
+        if len(zero):
+            e = int(zero[0])
+            a, b = self.edges[e]
+            raise MeshError(f"{where}: edge {e} ({a}, {b}) has zero length ({len(zero)} such edges); "
+                            "merge coincident vertices or rescale the coordinates")
+
     def require_nondegenerate(self, where: str) -> None:
         """Raise `MeshError` naming the first zero-area face."""
         if len(self.degenerate_faces):

@@ -68,6 +68,7 @@ def intrinsic_triangulation(mesh: TriangleMesh, *, tufted: bool | None = None, m
     -----
     Bobenko & Springborn 2007; Fisher et al. 2007. The flips terminate; a few per edge in practice.
     """
+    mesh.require_positive_edges("intrinsic_triangulation")
     if tufted is None:
         tufted = not (mesh.is_edge_manifold and mesh.is_consistently_oriented)
     delta = float(mollify) * mesh.mean_edge_length
@@ -201,6 +202,7 @@ def laplacian(mesh: TriangleMesh, kind: str = "intrinsic_delaunay") -> tuple[sp.
 
 
 def _triangulation(mesh: TriangleMesh, kind: str) -> Triangulation:
+    mesh.require_positive_edges("laplacian")
     if kind == "cotan":
         return mesh_arrays(mesh)
     if kind == "intrinsic_delaunay":

@@ -18,6 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .apps._solvers import make_solver, supports_max_distance
+from ._memory import require_memory
 from .errors import GeodesiaWarning, InputError
 from .mesh import TriangleMesh
 
@@ -94,6 +95,9 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
     threads = 1 if hasattr(solver, "distance_batch") else workers
     if out is not None:
         return _to_zarr(out, blocks, run_block, (len(src), len(tgt)), chunk, dtype, threads, symmetrize)
+    if limit is None:  # the dense matrix (and its float64 blocks) must fit
+        require_memory(len(src) * len(tgt) * (8 + np.dtype(dtype).itemsize), where,
+                       f"a dense {len(src)} x {len(tgt)} matrix", "pass out= (a Zarr store) or max_distance=")
     with ThreadPoolExecutor(max_workers=threads) as pool:
         parts = list(pool.map(lambda b: run_block(b[1]), blocks))
     if limit is not None:  # one COO from all blocks: explicit zeros (the sources) are kept

@@ -67,6 +67,7 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
   GEODESIA_REQUIRE(std::isfinite(distance[target]), "target " << target << " is not reached");
   const FanFrames fans{em, m};
   auto vertex_step = [&](index_t v) {
+    GEODESIA_REQUIRE(m.vertex_face_offsets[v + 1] > m.vertex_face_offsets[v], "vertex " << v << " is on no face");
     const index_t f = m.vertex_faces[m.vertex_face_offsets[v]];
     TraceStep s{f, {0, 0, 0}};
     s.bary[corner_of(m, f, v)] = 1;
@@ -75,6 +76,7 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
   // A straightest trace of `length` from vertex `at`, at angle beta inside face g.
   auto trace_from = [&](index_t at, index_t g, double beta, double length) {
     const int c = corner_of(m, g, at);
+    GEODESIA_REQUIRE(c >= 0, "exact path: vertex " << at << " is not on face " << g);
     const double* p = vertices + 3 * at;
     const double* q = vertices + 3 * m.faces[3 * g + (c + 1) % 3];
     const double* r = vertices + 3 * m.faces[3 * g + (c + 2) % 3];
@@ -125,6 +127,7 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
     bool arrived = false;
     for (index_t walk = 0; walk < m.n_vertices; ++walk) {
       const int c = corner_of(m, g, at);
+      GEODESIA_REQUIRE(c >= 0, "exact path: vertex " << at << " is not on face " << g);
       const double theta = em.corner_angle[3 * g + c];
       const index_t q = beta <= 1e-9 ? m.faces[3 * g + (c + 1) % 3]
                         : beta >= theta - 1e-9 ? m.faces[3 * g + (c + 2) % 3] : -1;

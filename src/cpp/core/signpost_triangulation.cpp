@@ -294,16 +294,10 @@ std::vector<InputPoint> SignpostTriangulation::trace_to_input(index_t h, bool* r
       w.crossed.pop_back();
       w.crossings.pop_back();
     }
-    index_t g = w.crossed.empty() ? in_ref_[origin(h)] : twin(w.crossed.back());
-    if (w.crossed.empty() && origin(h) >= n_input_vertices_) g = in_face_halfedge_[w.last_face];
-    if (in_face_[g] >= 0)
+    // The face the walk ended in after the last kept crossing (or the one it never left).
+    index_t g = w.crossed.empty() ? (w.last_face >= 0 ? in_face_halfedge_[w.last_face] : -1) : twin(w.crossed.back());
+    if (g >= 0 && in_face_[g] >= 0)
       for (int q = 0; q < 3; ++q, g = in_next_[g]) near = near || in_origin_[g] == target;
-    // From an inserted vertex with no crossing left, the walk stayed in one face: check it.
-    if (w.crossed.empty() && origin(h) >= n_input_vertices_) {
-      near = false;
-      index_t f = in_face_halfedge_[location_[origin(h)].face];
-      for (int q = 0; q < 3; ++q, f = in_next_[f]) near = near || in_origin_[f] == target;
-    }
   } else {
     const InputPoint& goal = location_[target];
     near = !w.left_surface && w.last_face == goal.face;

@@ -208,9 +208,9 @@ class _CellChecks:
         lf = labels[self.faces]
         le = labels[self.edges]
         v = np.bincount(labels[labels >= 0], minlength=k)
-        e_in = le[:, 0] == le[:, 1]
+        e_in = (le[:, 0] == le[:, 1]) & (le[:, 0] >= 0)
         e = np.bincount(le[e_in, 0], minlength=k)
-        f_in = (lf[:, 0] == lf[:, 1]) & (lf[:, 1] == lf[:, 2])
+        f_in = (lf[:, 0] == lf[:, 1]) & (lf[:, 1] == lf[:, 2]) & (lf[:, 0] >= 0)
         f = np.bincount(lf[f_in, 0], minlength=k)
         bad = np.flatnonzero(v - e + f != 1)
         if not len(bad):

@@ -61,6 +61,7 @@ class ExactSolver:
         if len(mesh.inconsistent_edges):
             e = int(mesh.inconsistent_edges[0])
             raise InputError(f"ExactSolver: needs consistently oriented faces; edge {e} {mesh.edges[e].tolist()} is not")
+        mesh.require_positive_edges("ExactSolver")
         self.mesh = mesh
         self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
         if self._em.n_degenerate:

@@ -14,6 +14,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import _core
+from .._memory import require_memory
 from ..errors import InputError
 
 __all__ = ["GridResult", "propagate", "distance"]
@@ -35,6 +36,9 @@ def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed:
     if len(shape) not in (2, 3) or any(s < 1 for s in shape):
         raise InputError(f"{where}: shape must have 2 or 3 positive entries; got {shape}")
     dim = len(shape)
+    # Per node: distance, label, state, heap slot and the cost (about 40 bytes) before allocating.
+    require_memory(40.0 * float(np.prod(np.array(shape, dtype=np.float64))), where, f"a {shape} grid",
+                   "use a coarser grid or a mask-cropped region")
     sp = np.broadcast_to(np.asarray(spacing, dtype=np.float64), (dim,)).copy()
     if not np.all(np.isfinite(sp)) or np.any(sp <= 0):
         raise InputError(f"{where}: spacing must be positive; got {sp.tolist()}")

@@ -43,12 +43,13 @@ def correct_path(mesh: TriangleMesh, path: Path, *, angle_tolerance: float = 1e-
     if not mesh.is_consistently_oriented:
         raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
     mesh.require_nondegenerate(where)
+    mesh.require_positive_edges(where)
     sp = path.surface_points
     faces = np.ascontiguousarray(sp.faces, dtype=np.int32)
     if faces.min() < 0 or faces.max() >= mesh.n_faces:
         raise InputError(f"{where}: the path's faces are out of range for this mesh")
-    core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
     try:
+        core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
         f, b, vertices, length, bend, passes = core.correct(
             faces, np.ascontiguousarray(sp.barycentric, dtype=np.float64), float(angle_tolerance), int(max_passes))
     except ValueError as exc:

@@ -10,7 +10,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import _core
-from ..errors import GeodesiaWarning, InputError
+from ..errors import GeodesiaWarning, InputError, MeshError
 from ..mesh import TriangleMesh
 from ..points import SurfacePoints
 from ..results import Path, ShortenedPath
@@ -47,6 +47,7 @@ class FlipGeodesicSolver:
         if not mesh.is_consistently_oriented:
             raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
         mesh.require_nondegenerate(where)
+        mesh.require_positive_edges(where)
         if not (np.isfinite(angle_tolerance) and 0 <= angle_tolerance < np.pi):
             raise InputError(f"{where}: angle_tolerance must be in [0, pi); got {angle_tolerance!r}")
         if int(max_iterations) < 0:
@@ -54,7 +55,10 @@ class FlipGeodesicSolver:
         self.mesh = mesh
         self.angle_tolerance = float(angle_tolerance)
         self.max_iterations = int(max_iterations)
-        self._core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
+        try:
+            self._core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
+        except ValueError as exc:  # e.g. a face whose lengths violate the triangle inequality in floating point
+            raise MeshError(f"{where}: {exc}") from None
         self._referenced = np.ones(mesh.n_vertices, bool)
         self._referenced[np.asarray(mesh.unreferenced_vertices, dtype=np.int64)] = False
 

@@ -73,7 +73,10 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
         raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
     if not mesh.is_consistently_oriented:
         raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
-    d = np.asarray(direction, dtype=np.float64).reshape(-1)
+    try:
+        d = np.asarray(direction, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: direction must be a non-zero finite 3D vector; got {direction!r}") from None
     dx = d.tolist()
     if len(dx) != 3 or not all(math.isfinite(x) for x in dx) or not math.hypot(*dx) > 0:
         raise InputError(f"{where}: direction must be a non-zero finite 3D vector; got {direction!r}")
@@ -123,7 +126,10 @@ def trace_geodesics(mesh: TriangleMesh, starts: Any, directions: Any, lengths: A
 def exp_map(mesh: TriangleMesh, point: Any, tangent_vectors: Any) -> np.ndarray:
     """exp_p(v) for each 3D tangent vector v (rows): the end of the straightest geodesic of length
     |v| from ``point`` in direction v, as (k, 3) positions (a zero vector maps to p)."""
-    vs = np.atleast_2d(np.asarray(tangent_vectors, dtype=np.float64))
+    try:
+        vs = np.atleast_2d(np.asarray(tangent_vectors, dtype=np.float64))
+    except (TypeError, ValueError):
+        raise InputError(f"exp_map: tangent_vectors must be numbers of shape (k, 3); got {tangent_vectors!r}") from None
     if vs.ndim != 2 or vs.shape[1] != 3:
         raise InputError(f"exp_map: tangent_vectors must have shape (k, 3); got {np.shape(tangent_vectors)}")
     pts = as_points(mesh, point, "exp_map", name="point")
