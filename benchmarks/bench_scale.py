@@ -1,5 +1,6 @@
-"""Distance matrices: geodesia's threaded pairwise_distances (1 vs 2 workers) against loops over
-tvb-gdist (exact) and potpourri3d (heat) on the same sources, in the same run.
+"""Distance matrices: geodesia's threaded pairwise_distances (1 vs 2 workers) and the same on a
+dask LocalCluster (1 vs 2 worker processes, peak memory per worker) against loops over tvb-gdist
+(exact) and potpourri3d (heat) on the same sources, in the same run.
 
     python benchmarks/bench_scale.py [mesh] [-n SOURCES]
     python benchmarks/bench_scale.py --smoke
@@ -48,6 +49,7 @@ def main():
         assert np.array_equal(D1, D2)
         print(f"  {method:14s} 1 worker {t1:7.2f} s, 2 workers {t2:7.2f} s (speed-up {t1 / t2:.2f}), "
               f"{t2 / n * 1e3:.1f} ms per source")
+    dask_bench(mesh, sources)
     try:
         import gdist
 
@@ -69,6 +71,26 @@ def main():
         print(f"  heat: ours (one factorisation, batched) / potpourri3d loop = {t_ours / t:.2f}")
     except ImportError:
         pass
+
+
+def dask_bench(mesh, sources):
+    """Exact distances on a LocalCluster of 1 and 2 processes (the cluster start is not timed)."""
+    try:
+        import distributed
+    except ImportError:
+        return
+    import resource
+
+    times = {}
+    for workers in (1, 2):
+        with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) as cluster, \
+                distributed.Client(cluster) as client:
+            gd.pairwise_distances(mesh, sources[:2], method="exact", client=client, chunk=1)  # warm the workers
+            times[workers], _ = clock(lambda: gd.pairwise_distances(mesh, sources, method="exact", client=client,
+                                                                    chunk=max(1, len(sources) // 8)))
+            peak = max(client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss).values())
+    print(f"  exact on dask: 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
+          f"(speed-up {times[1] / times[2]:.2f}); peak memory per worker {peak / 1024:.0f} MiB")
 
 
 if __name__ == "__main__":

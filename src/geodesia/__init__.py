@@ -14,6 +14,7 @@ from .paths import (FlipGeodesicSolver, backtrace_path, correct_path, edge_path_
                     trace_geodesic, trace_geodesics)
 from .points import SurfacePoint, SurfacePoints
 from .scale import pairwise_distances
+from .scale_dask import batch_distances
 from .results import Path, PropagationResult, ShortenedPath, TraceResult
 
 try:
@@ -23,7 +24,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
-    "distance", "pairwise_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
+    "distance", "pairwise_distances", "batch_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
     "geodesic_kernel", "cut_locus", "geodesic_remesh", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "ShortenedPath", "correct_path", "trace_geodesic", "trace_geodesics", "exp_map", "TraceResult", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",

@@ -149,7 +149,8 @@ def _cmd_pairwise(args: argparse.Namespace) -> int:
     out = args.output if args.output and args.output.endswith(".zarr") else None
     t0 = time.perf_counter()
     D = pairwise_distances(mesh, sources, method=args.method, out=out, chunk=args.chunk, workers=args.workers,
-                           max_distance=args.max_distance)
+                           max_distance=args.max_distance, client="local" if args.dask else None,
+                           progress=args.dask)
     seconds = time.perf_counter() - t0
     shape = D.shape
     print(f"{args.mesh}: {shape[0]} x {shape[1]} distances ({args.method}) in {seconds:.2f} s")
@@ -160,6 +161,27 @@ def _cmd_pairwise(args: argparse.Namespace) -> int:
             sparse.save_npz(args.output, D)
         else:
             np.save(args.output, D)
+    if args.output:
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from .scale_dask import batch_distances
+
+    folder = FilePath(args.folder)
+    paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".obj", ".off", ".ply", ".stl", ".vtk"))
+    if not paths:
+        raise GeodesiaError(f"no mesh files (.obj .off .ply .stl .vtk) in {folder}")
+    sources = [int(x) for x in args.sources.split(",")]
+    t0 = time.perf_counter()
+    result = batch_distances(paths, sources=sources, method=args.method, out=args.output, client="local",
+                             workers=args.workers, progress=True)
+    seconds = time.perf_counter() - t0
+    print(f"{len(result['results'])} of {len(paths)} meshes done ({args.method}, {len(sources)} sources) "
+          f"in {seconds:.1f} s")
+    for path, message in sorted(result["errors"].items()):
+        print(f"skipped {path}: {message}")
     if args.output:
         print(f"wrote {args.output}")
     return 0
@@ -255,7 +277,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--chunk", type=int, default=64)
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--output", "-o", help=".zarr (resumable), .npy, or .npz with --max-distance")
+    p.add_argument("--dask", action="store_true", help="run on a dask LocalCluster of --workers processes")
     p.set_defaults(run=_cmd_pairwise)
+
+    p = sub.add_parser("batch", help="distances on every mesh of a folder (dask; bad meshes are skipped)")
+    p.add_argument("folder")
+    p.add_argument("--sources", default="0", help="comma-separated vertex indices")
+    p.add_argument("--method", "-m", default="fast_marching", choices=sorted(SOLVERS))
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--output", "-o", help="a .zarr store: one group per mesh with its metadata")
+    p.set_defaults(run=_cmd_batch)
 
     p = sub.add_parser("demo", help="run on a built-in example mesh and write a field and pictures")
     p.add_argument("--mesh", default="icosphere", choices=sorted(_DEMO_MESHES))

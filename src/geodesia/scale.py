@@ -41,7 +41,7 @@ def _vertex_list(mesh: TriangleMesh, value: Any, name: str) -> np.ndarray:
 def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = None, *, method: str = "exact",
                        max_distance: float | None = None, symmetrize: str | None = None, out: Any = None,
                        chunk: int = 64, workers: int | None = None, dtype: Any = np.float64,
-                       **options: Any):
+                       client: Any = None, progress: bool = False, **options: Any):
     """Distances from each of ``sources`` (rows) to each of ``targets`` (columns).
 
     Parameters
@@ -57,8 +57,14 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
         the finished chunks recorded in its attributes so a re-run resumes; the Zarr array is
         returned.
     chunk : sources per task; ``workers``: threads (default: the CPU count).
+    client : run the chunks as dask.distributed tasks (``pip install geodesia[scale]``): a
+        ``distributed.Client`` (any cluster: every worker must reach ``out``), or ``"local"`` for a
+        ``LocalCluster`` of ``workers`` single-threaded processes started for this call. Each worker
+        process builds the solver once and reuses it; with ``out`` the workers write their blocks
+        straight into the store. ``progress``: a progress bar (dask's) while tasks run.
 
-    Memory: the dense matrix (or one chunk × targets block per worker when writing to Zarr).
+    Memory: the dense matrix (or one chunk × targets block per worker when writing to Zarr), plus
+    one solver per thread pool or worker process.
     """
     where = "pairwise_distances"
     if not isinstance(mesh, TriangleMesh):
@@ -76,21 +82,17 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
     limit = None if max_distance is None else float(max_distance)
     if limit is not None and not limit >= 0:
         raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
-    solver = make_solver(mesh, method, where, **options)
-    bounded = supports_max_distance(solver)
     workers = workers or os.cpu_count() or 1
     blocks = [(k, src[k:k + chunk]) for k in range(0, len(src), chunk)]
+    if client is not None:  # dask.distributed: one task per chunk, one solver per worker process
+        from .scale_dask import dask_pairwise
+
+        return dask_pairwise(client, mesh, method, options, blocks, tgt, limit, out, (len(src), len(tgt)), chunk,
+                             dtype, symmetrize, workers, progress)
+    solver = make_solver(mesh, method, where, **options)
 
     def run_block(rows: np.ndarray) -> np.ndarray:
-        if hasattr(solver, "distance_batch"):  # heat: one multi-RHS solve per chunk
-            D = solver.distance_batch([int(s) for s in rows])
-        else:
-            D = np.stack([solver.distance(int(s), max_distance=limit) if bounded and limit is not None
-                          else solver.distance(int(s)) for s in rows])
-        D = D[:, tgt]
-        if limit is not None:
-            D = np.where(D <= limit, D, np.inf)
-        return D
+        return distance_block(solver, rows, tgt, limit)
 
     threads = 1 if hasattr(solver, "distance_batch") else workers
     if out is not None:
@@ -100,20 +102,39 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
                        f"a dense {len(src)} x {len(tgt)} matrix", "pass out= (a Zarr store) or max_distance=")
     with ThreadPoolExecutor(max_workers=threads) as pool:
         parts = list(pool.map(lambda b: run_block(b[1]), blocks))
-    if limit is not None:  # one COO from all blocks: explicit zeros (the sources) are kept
-        entries = [_finite_entries(P, k) for (k, _), P in zip(blocks, parts)]
-        data = np.concatenate([e[0] for e in entries])
-        rows = np.concatenate([e[1][0] for e in entries])
-        cols = np.concatenate([e[1][1] for e in entries])
-        M = sp.csr_matrix((data, (rows, cols)), shape=(len(src), len(tgt)))
-        return _symmetrize_sparse(M, symmetrize)
+    if limit is not None:
+        return sparse_from_blocks([finite_entries(P, k) for (k, _), P in zip(blocks, parts)],
+                                  (len(src), len(tgt)), symmetrize)
     D = np.concatenate(parts).astype(dtype, copy=False)
     return _symmetrize_dense(D, symmetrize)
 
 
-def _finite_entries(P: np.ndarray, row0: int):
+def distance_block(solver: Any, rows: np.ndarray, tgt: np.ndarray, limit: float | None) -> np.ndarray:
+    """The (len(rows), len(tgt)) block; beyond ``limit`` inf (heat: one multi-RHS solve)."""
+    if hasattr(solver, "distance_batch"):
+        D = solver.distance_batch([int(s) for s in rows])
+    elif limit is not None and supports_max_distance(solver):
+        D = np.stack([solver.distance(int(s), max_distance=limit) for s in rows])
+    else:
+        D = np.stack([solver.distance(int(s)) for s in rows])
+    D = D[:, tgt]
+    if limit is not None:
+        D = np.where(D <= limit, D, np.inf)
+    return D
+
+
+def finite_entries(P: np.ndarray, row0: int):
+    """(values, rows, cols) of a block's finite entries, rows offset by ``row0``."""
     r, c = np.nonzero(np.isfinite(P))
-    return P[r, c], (r + row0, c)
+    return P[r, c], r + row0, c
+
+
+def sparse_from_blocks(entries, shape, symmetrize) -> sp.csr_matrix:
+    """One CSR matrix from per-block COO pieces; explicit zeros (the sources) are kept."""
+    data = np.concatenate([e[0] for e in entries])
+    rows = np.concatenate([e[1] for e in entries])
+    cols = np.concatenate([e[2] for e in entries])
+    return _symmetrize_sparse(sp.csr_matrix((data, (rows, cols)), shape=shape), symmetrize)
 
 
 def _symmetrize_dense(D: np.ndarray, how: str | None) -> np.ndarray:
@@ -136,7 +157,8 @@ def _symmetrize_sparse(M: sp.csr_matrix, how: str | None) -> sp.csr_matrix:
     return sp.csr_matrix(both)
 
 
-def _to_zarr(out: Any, blocks, run_block, shape, chunk: int, dtype, threads: int, symmetrize):
+def open_store(out: Any, shape, chunk: int, dtype, symmetrize):
+    """The Zarr array at ``out`` (created when absent), with its ``done`` chunk list."""
     try:
         import zarr
     except ImportError:
@@ -150,6 +172,11 @@ def _to_zarr(out: Any, blocks, run_block, shape, chunk: int, dtype, threads: int
         z.attrs["done"] = []
     if tuple(z.shape) != shape:
         raise InputError(f"pairwise_distances: the store at {out!r} holds shape {tuple(z.shape)}, not {shape}")
+    return z
+
+
+def _to_zarr(out: Any, blocks, run_block, shape, chunk: int, dtype, threads: int, symmetrize):
+    z = open_store(out, shape, chunk, dtype, symmetrize)
     done = set(z.attrs.get("done", []))
     todo = [(k, rows) for k, rows in blocks if k not in done]
     with ThreadPoolExecutor(max_workers=threads) as pool:
