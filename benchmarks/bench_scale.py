@@ -29,6 +29,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("mesh", nargs="?", default="fandisk.obj")
     parser.add_argument("-n", type=int, default=200)
+    parser.add_argument("--methods", default="exact,fast_marching,heat", help="comma-separated")
     parser.add_argument("--smoke", action="store_true")
     args = parser.parse_args()
     print(machine())
@@ -43,14 +44,17 @@ def main():
     mesh = gd.TriangleMesh(v, f)
     sources = np.linspace(0, mesh.n_vertices - 1, n).astype(np.int64)
     print(f"{mesh.n_vertices} vertices, {n} sources x all vertices")
-    for method in ("exact", "fast_marching", "heat"):
+    methods = args.methods.split(",")
+    for method in methods:
         t1, D1 = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, workers=1))
         t2, D2 = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, workers=2))
         assert np.array_equal(D1, D2)
         print(f"  {method:14s} 1 worker {t1:7.2f} s, 2 workers {t2:7.2f} s (speed-up {t1 / t2:.2f}), "
               f"{t2 / n * 1e3:.1f} ms per source")
-    dask_bench(mesh, sources)
+    dask_bench(mesh, sources, methods[0])
     try:
+        if "exact" not in methods:
+            raise ImportError
         import gdist
 
         t, _ = clock(lambda: [gdist.compute_gdist(v, f.astype(np.int32), source_indices=np.array([s], np.int32))
@@ -60,6 +64,8 @@ def main():
     except ImportError:
         pass
     try:
+        if "heat" not in methods:
+            raise ImportError
         import potpourri3d as pp3d
 
         def loop():
@@ -73,8 +79,8 @@ def main():
         pass
 
 
-def dask_bench(mesh, sources):
-    """Exact distances on a LocalCluster of 1 and 2 processes (the cluster start is not timed)."""
+def dask_bench(mesh, sources, method):
+    """Distances on a LocalCluster of 1 and 2 processes (the cluster start is not timed)."""
     try:
         import distributed
     except ImportError:
@@ -85,11 +91,11 @@ def dask_bench(mesh, sources):
     for workers in (1, 2):
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) as cluster, \
                 distributed.Client(cluster) as client:
-            gd.pairwise_distances(mesh, sources[:2], method="exact", client=client, chunk=1)  # warm the workers
-            times[workers], _ = clock(lambda: gd.pairwise_distances(mesh, sources, method="exact", client=client,
+            gd.pairwise_distances(mesh, sources[:2], method=method, client=client, chunk=1)  # warm the workers
+            times[workers], _ = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, client=client,
                                                                     chunk=max(1, len(sources) // 8)))
             peak = max(client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss).values())
-    print(f"  exact on dask: 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
+    print(f"  {method} on dask: 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
           f"(speed-up {times[1] / times[2]:.2f}); peak memory per worker {peak / 1024:.0f} MiB")
 
 

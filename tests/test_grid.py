@@ -227,3 +227,18 @@ def test_shape_distance_goes_around_the_bend():
     d = gd.grid.shape_distance(bent, (80.0, 22.0))
     tip = (80 + 58, 80)  # the far end of the second bar
     assert d[tip] > np.hypot(58, 58)  # cannot cut the corner
+
+
+def test_heuristic_propagation_trades_nodes_for_accuracy():
+    shape, seed, target = (200, 200), (10, 10), (190, 175)
+    full = gd.grid.propagate([seed], shape, targets=[target])
+    fast = gd.grid.propagate([seed], shape, targets=[target], heuristic=True)
+    careful = gd.grid.propagate([seed], shape, targets=[target], heuristic=0.6)
+    u = full.distance[target]
+    assert fast.accepted < 0.4 * full.accepted  # the front heads for the target
+    assert abs(fast.distance[target] / u - 1) < 0.1
+    assert careful.accepted < full.accepted and abs(careful.distance[target] / u - 1) < 1e-3
+    with pytest.raises(gd.InputError, match="exactly one target"):
+        gd.grid.distance([seed], shape, heuristic=True)
+    with pytest.raises(gd.InputError, match="weight"):
+        gd.grid.distance([seed], shape, targets=[target], heuristic=1.5)

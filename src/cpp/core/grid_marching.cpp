@@ -56,6 +56,24 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
   r.label.assign(n, -1);
   std::vector<std::uint8_t> state(n, 0), frozen(n, 0);  // 0 far, 1 front, 2 computed
   IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
+  GEODESIA_REQUIRE(!o.heuristic || (o.targets.size() == 1 && o.targets[0] >= 0 && o.targets[0] < n),
+                   "the A* heuristic needs exactly one target inside the grid");
+  // Lower bound of the remaining distance to the target: W_min times the straight length.
+  double w_min = 1;
+  if (o.heuristic && o.cost) {
+    w_min = kInf;
+    for (std::int64_t i = 0; i < n; ++i) w_min = std::min(w_min, o.cost[i]);
+  }
+  auto bound = [&](std::int64_t i) {
+    if (!o.heuristic) return 0.0;
+    double s2 = 0;
+    for (int k = 0; k < d; ++k) {
+      const double dk = double((i / stride[k]) % o.shape[k] - (o.targets[0] / stride[k]) % o.shape[k]) * o.spacing[k];
+      s2 += dk * dk;
+    }
+    return o.heuristic_weight * w_min * std::sqrt(s2);
+  };
+
 
   // Exact seeds: nodes within seed_radius cells of each point get W-averaged straight distances.
   for (const GridSeed& s : seeds) {
@@ -102,7 +120,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
             r.label[lin] = s.label;
             frozen[lin] = 1;
             state[lin] = 1;
-            heap.push_or_decrease(static_cast<std::int32_t>(lin), u);
+            heap.push_or_decrease(static_cast<std::int32_t>(lin), u + bound(lin));
           }
         }
   }
@@ -200,7 +218,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
           r.distance[j] = u;
           r.label[j] = lab;
           state[j] = 1;
-          heap.push_or_decrease(static_cast<std::int32_t>(j), u);
+          heap.push_or_decrease(static_cast<std::int32_t>(j), u + bound(j));
         }
       }
     }

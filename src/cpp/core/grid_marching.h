@@ -23,6 +23,12 @@ struct GridOptions {
   double seed_radius = 3.0;            // nodes within this many cells of a seed (and visible from it) are set exactly
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<std::int64_t> targets;   // stop once all are accepted
+  // A* (Peyré & Cohen §3.2): with one target, accept by value + W_min · straight distance to it
+  // (a lower bound), so the front grows towards the target and stops there.
+  // The bound is scaled by heuristic_weight ∈ (0, 1]: 1 visits least, smaller values keep more
+  // supports around the path (the front is too thin for the Eikonal update at 1).
+  bool heuristic = false;
+  double heuristic_weight = 1.0;
 };
 
 struct GridResult {

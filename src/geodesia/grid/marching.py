@@ -89,8 +89,9 @@ def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
 
 def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
               metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
-              max_distance: float | None = None, seed_radius: float = 3.0) -> GridResult:
-    """Distances and nearest-seed labels on the grid (see `distance`)."""
+              max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False) -> GridResult:
+    """Distances and nearest-seed labels on the grid (see `distance`); ``accepted`` counts the
+    nodes the front computed."""
     where = "grid.propagate"
     shape, sp, pts, w, m = _normalise(seeds, shape, spacing, cost, speed, mask, where)
     if metric is not None and w is not None:
@@ -106,6 +107,12 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
         if t.shape[1] != len(shape) or np.any(t < 0) or np.any(t >= np.array(shape)):
             raise InputError(f"{where}: targets must be index points inside the grid of shape {shape}")
         tgt = np.ravel_multi_index(t.T, shape).astype(np.int64)
+    weight = 1.0 if heuristic is True else 0.0 if heuristic is False or heuristic is None else heuristic
+    if not (isinstance(weight, (int, float, np.floating)) and 0 <= float(weight) <= 1):
+        raise InputError(f"{where}: heuristic must be True/False or a weight in [0, 1]; got {heuristic!r}")
+    weight = float(weight)
+    if weight and (len(tgt) != 1 or metric is not None):
+        raise InputError(f"{where}: heuristic needs exactly one target point and an isotropic cost")
     if metric is not None:  # Riemannian: the Selling-stencil scheme (first order, monotone)
         H = _check_metric(metric, shape, where)
         dist, labels, accepted, _ = _core.anisotropic_grid_fast_marching(
@@ -117,13 +124,13 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
         np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32),
         np.zeros(0) if w is None else np.ascontiguousarray(w.ravel()),
         np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
-        int(order), float(seed_radius), limit, tgt)
+        int(order), float(seed_radius), limit, tgt, weight)
     return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), int(fallbacks))
 
 
 def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
              metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
-             max_distance: float | None = None, seed_radius: float = 3.0) -> np.ndarray:
+             max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False) -> np.ndarray:
     """Minimal-path distance U on a 2D/3D grid from point ``seeds`` (k, d) in index coordinates.
 
     Parameters
@@ -137,6 +144,12 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     order : 1 (monotone upwind) or 2 (Sethian's second-order upwind, computed when a node is
         accepted, falling back to first order where it would break causality).
     targets : index points: stop once they are reached (other nodes may be inf).
+    heuristic : with one target, heuristic (A*) propagation (Peyré & Cohen §3.2): nodes are
+        accepted by U + λ·W_min·|x − target|, λ = the weight (True: 1), a lower bound of the path
+        through them, so the front grows towards the target. The Eikonal update needs supports on
+        both sides, which a thin front lacks, so λ trades nodes for accuracy; uniform cost on
+        400²: λ = 1 computes 29 % of the nodes with U(target) 8 % high, λ = 0.8 48 % / 1.4 %,
+        λ = 0.6 71 % / 3e-4 (the Dijkstra-like mesh version does not have this problem).
     max_distance : nodes beyond it are inf.
     seed_radius : nodes within this many cells of a seed, and visible from it past obstacles,
         get the straight distance (W averaged between the seed and the node): a point source is
@@ -148,4 +161,5 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     discriminants: the causal sorted solve only adds upwind terms). Returns an array of ``shape``.
     """
     return propagate(seeds, shape, spacing, cost=cost, speed=speed, metric=metric, mask=mask, order=order,
-                     targets=targets, max_distance=max_distance, seed_radius=seed_radius).distance
+                     targets=targets, max_distance=max_distance, seed_radius=seed_radius,
+                     heuristic=heuristic).distance
