@@ -58,3 +58,73 @@ def test_components_without_source_and_options():
     with pytest.warns(gd.GeodesiaWarning, match="max_iterations"):
         gd.RegularizedSolver(m, max_iterations=1, rel_tol=1e-9, abs_tol=1e-12, warm_start=False).distance(0)
     assert gd.distance(m, 0, method="regularized", alpha=0.01).shape == (25,)
+
+
+def test_vector_field_alignment_stretches_the_distance_along_the_field():
+    mesh = gd.examples.plane_grid(31, 31)
+    src = 15 * 31 + 15
+    P = mesh.vertices[:, :2] - mesh.vertices[src, :2]
+    along = int(np.argmin(np.abs(P[:, 0] - 0.3) + np.abs(P[:, 1])))   # 0.3 along x
+    across = int(np.argmin(np.abs(P[:, 1] - 0.3) + np.abs(P[:, 0])))  # 0.3 along y
+    field = np.tile([1.0, 0.0, 0.0], (mesh.n_faces, 1))
+    plain = gd.RegularizedSolver(mesh, alpha=0.05).distance(src)
+    aligned = gd.RegularizedSolver(mesh, alpha=0.05, regularizer="vector_field", field=field, beta=20.0).distance(src)
+    assert plain[across] / plain[along] == pytest.approx(1.0, rel=1e-6)  # isotropic by symmetry
+    assert aligned[across] / aligned[along] < 0.6  # gradients across x cost 21x: u grows slowly along y
+    assert aligned[src] == 0
+    # beta = 0 is the Dirichlet energy on the mesh's own faces.
+    same = gd.RegularizedSolver(mesh, alpha=0.05, regularizer="vector_field", field=field, beta=0.0).distance(src)
+    np.testing.assert_allclose(same, gd.RegularizedSolver(mesh, alpha=0.05, laplacian="cotan").distance(src),
+                               rtol=1e-6, atol=1e-9)
+
+
+def test_hessian_energy_converges_as_alpha_shrinks_and_smooths_as_it_grows():
+    mesh = gd.examples.plane_grid(31, 31, jitter=0.2)
+    src = 15 * 31 + 15
+    d = mesh.analytic_distance(src)
+    errors, energies = [], []
+    for alpha in (1e-2, 1e-3, 1e-4):
+        solver = gd.RegularizedSolver(mesh, alpha=alpha, regularizer="hessian")
+        u = solver.distance(src)
+        assert u[src] == 0 and np.all(np.isfinite(u))
+        errors.append(np.abs(u - d).mean() / d.mean())
+        energies.append(float(u @ (solver._W @ u)))
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 0.05
+    assert energies[0] < energies[1] < energies[2]  # more regularisation, smaller Hessian energy
+
+
+def test_regularizer_options_are_checked():
+    mesh = gd.examples.icosphere(1)
+    with pytest.raises(gd.InputError, match="regularizer"):
+        gd.RegularizedSolver(mesh, regularizer="tv")
+    with pytest.raises(gd.InputError, match="field"):
+        gd.RegularizedSolver(mesh, regularizer="vector_field")
+    with pytest.raises(gd.InputError, match="cotan"):
+        gd.RegularizedSolver(mesh, regularizer="vector_field", field=np.ones((mesh.n_faces, 3)),
+                             laplacian="intrinsic_delaunay")
+    with pytest.raises(gd.InputError, match="normal to the face|zero"):
+        gd.RegularizedSolver(mesh, regularizer="vector_field", field=np.zeros((mesh.n_faces, 3)))
+
+
+def test_all_pairs_is_symmetric_and_matches_the_single_source_rows():
+    mesh = gd.examples.icosphere(2)
+    solver = gd.RegularizedSolver(mesh, alpha=0.01)
+    U = solver.all_pairs()
+    assert solver.last_iterations < 3000
+    np.testing.assert_array_equal(U, U.T)  # Theorem 6.2
+    assert np.all(np.diag(U) == 0) and np.all(U >= 0)
+    rows = np.stack([solver.distance(i) for i in range(0, mesh.n_vertices, 20)])
+    assert np.abs(U[::20] - rows).mean() / rows.mean() < 0.05  # both stop at ADMM tolerances
+    exact = gd.pairwise_distances(mesh, list(range(0, mesh.n_vertices, 20)), method="exact")
+    assert np.abs(U[::20] - exact).mean() / exact.mean() < 0.08
+
+
+def test_all_pairs_guards(monkeypatch):
+    mesh = gd.examples.icosphere(1)
+    with pytest.raises(gd.InputError, match="Dirichlet"):
+        gd.RegularizedSolver(mesh, regularizer="hessian").all_pairs()
+    import geodesia._memory as memory
+
+    monkeypatch.setattr(memory, "available_bytes", lambda: 1000)
+    with pytest.raises(gd.InputError, match="GiB"):
+        gd.RegularizedSolver(mesh).all_pairs()

@@ -19,6 +19,7 @@ import warnings
 from typing import Any
 
 import numpy as np
+import scipy.sparse as sp
 
 from .. import operators
 from ..errors import GeodesiaWarning, InputError
@@ -30,7 +31,7 @@ __all__ = ["RegularizedSolver"]
 
 
 class RegularizedSolver:
-    """Dirichlet-regularised geodesic distances (ADMM).
+    """Regularised geodesic distances (ADMM; Dirichlet, vector-field alignment or Hessian energy).
 
     Parameters
     ----------
@@ -38,8 +39,9 @@ class RegularizedSolver:
     alpha : float
         Regularisation weight (≥ 0), in units of length: 0 gives the plain max-|∇u| ≤ 1 distance,
         larger values smoother fields (the paper uses α ≈ 0.01–0.1 × the mesh size).
-    laplacian : {"intrinsic_delaunay", "cotan"}
-        Triangulation for the operators (as in `HeatSolver`).
+    laplacian : {"intrinsic_delaunay", "cotan"} or None
+        Triangulation for the operators (as in `HeatSolver`); None: intrinsic Delaunay, except
+        cotan for the vector-field regulariser (its field is per mesh face).
     max_iterations, abs_tol, rel_tol : ADMM stopping (the reference tolerances 5e-6 and 1e-2).
     warm_start : start from the heat method's distance (fewer iterations).
 
@@ -49,13 +51,27 @@ class RegularizedSolver:
     (Schur complement) and per iteration one back-substitution plus O(m) vector work.
     ``solver.last_iterations`` reports the iterations of the last query; hitting the cap raises
     a `GeodesiaWarning`. Face-point sources pin their face's corners to the in-face distances.
-    Only the Dirichlet regulariser is implemented (the vector-field and Hessian ones are not yet).
+    Regularisers (``regularizer``): ``"dirichlet"`` E = ½∫|∇u|² (W = the cotan Laplacian);
+    ``"vector_field"`` E = ½∫|∇u|² + β(∇u·v⊥)² for a unit direction field v per face (``field``,
+    (n_faces, 3), projected onto each face): gradients across the field cost 1 + β, so the
+    distance grows preferably along v; ``"hessian"`` E = ½∫(Δu)² (W = L M⁻¹ L, the squared
+    cotan Laplacian): on flat interiors the Hessian energy ∫|∇²u|² (they differ by boundary terms
+    and, on curved surfaces, by ∫K|∇u|²), with natural boundary conditions (Δu = 0 imposed
+    weakly at the boundary). For the last two the u-step matrix αW + ρL is refactored when ρ
+    adapts (cached per ρ).
     """
 
-    def __init__(self, mesh: TriangleMesh, *, alpha: float = 0.0, laplacian: str = "intrinsic_delaunay",
+    def __init__(self, mesh: TriangleMesh, *, alpha: float = 0.0, regularizer: str = "dirichlet",
+                 field: Any = None, beta: float = 10.0, laplacian: str | None = None,
                  max_iterations: int = 2000, abs_tol: float = 5e-6, rel_tol: float = 1e-2, warm_start: bool = True,
                  backend: str = "auto"):
         where = "RegularizedSolver"
+        if regularizer not in ("dirichlet", "vector_field", "hessian"):
+            raise InputError(f"{where}: regularizer must be 'dirichlet', 'vector_field' or 'hessian'; got {regularizer!r}")
+        if laplacian is None:  # a per-face field lives on the mesh's own faces
+            laplacian = "cotan" if regularizer == "vector_field" else "intrinsic_delaunay"
+        if regularizer == "vector_field" and laplacian != "cotan":
+            raise InputError(f"{where}: the vector_field regularizer needs laplacian='cotan' (the field is per mesh face)")
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         if not (np.isfinite(alpha) and alpha >= 0):
@@ -81,8 +97,17 @@ class RegularizedSolver:
         M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
         self._vertex_area = M.diagonal()
         scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
-        self._factor = factorize((L + 1e-10 * scale * M).tocsc(), backend)
+        self._eps_M = 1e-10 * scale * M
+        self._factor = factorize((L + self._eps_M).tocsc(), backend)
         self.backend = self._factor.backend
+        self.regularizer, self._backend_name = regularizer, backend
+        self._L = L
+        self._W = None  # Dirichlet: W = L, so (αW + ρL) = (α + ρ)L and one factorisation serves every ρ
+        if regularizer == "vector_field":
+            self._W = self._alignment_energy(mesh, tri, field, beta, where)
+        elif regularizer == "hessian":
+            self._W = (L @ sp.diags(1.0 / np.maximum(self._vertex_area, 1e-300)) @ L).tocsr()
+        self._factors: dict = {}  # ρ -> factorisation of αW + ρL (non-Dirichlet regularisers)
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._total_area = float(self._vertex_area.sum())
         self.last_iterations = 0
@@ -105,6 +130,39 @@ class RegularizedSolver:
         return out
 
     # ------------------------------------------------------------------ steps
+    def _alignment_energy(self, mesh, tri, field, beta, where):
+        """Gᵀ A T G with T_f = I + β v⊥v⊥ᵀ per face: gradients across the unit field v cost 1 + β."""
+        V = np.asarray(field, dtype=np.float64) if field is not None else None
+        if V is None or V.shape != (mesh.n_faces, 3) or not np.all(np.isfinite(V)):
+            raise InputError(f"{where}: the vector_field regularizer needs field=(n_faces, 3) finite vectors")
+        if not (np.isfinite(beta) and beta >= 0):
+            raise InputError(f"{where}: beta must be >= 0; got {beta!r}")
+        P = mesh.vertices[mesh.faces]
+        e1 = P[:, 1] - P[:, 0]
+        e1 /= np.maximum(np.linalg.norm(e1, axis=1, keepdims=True), 1e-300)
+        n = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        e2 = np.cross(n, e1)
+        v = np.stack([np.einsum("ij,ij->i", V, e1), np.einsum("ij,ij->i", V, e2)], 1)  # in each face's frame
+        norm = np.linalg.norm(v, axis=1)
+        if np.any(norm <= 1e-12 * max(norm.max(), 1e-300)):
+            raise InputError(f"{where}: field vector of face {int(np.argmin(norm))} is zero or normal to the face")
+        perp = np.stack([-v[:, 1], v[:, 0]], 1) / norm[:, None]
+        m = len(perp)
+        blocks = np.eye(2)[None] + beta * perp[:, :, None] * perp[:, None, :]  # (m, 2, 2)
+        rows = np.repeat(2 * np.arange(m)[:, None] + np.arange(2)[None], 2, axis=1).reshape(m, 2, 2)
+        cols = np.swapaxes(rows, 1, 2)
+        T = sp.csr_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(2 * m, 2 * m))
+        G = self._G
+        return (G.T @ sp.diags(self._area) @ T @ G).tocsr()
+
+    def _factor_for(self, rho: float):
+        """The factorisation of αW + ρL (cached per ρ; ρ only doubles or halves)."""
+        if rho not in self._factors:
+            K = self.alpha * self._W + rho * self._L + self._eps_M
+            self._factors[rho] = factorize(K.tocsc(), self._backend_name)
+        return self._factors[rho]
+
     def _pins(self, pts):
         """Active indices pinned by the sources and their values (0, or in-face corner distances)."""
         pinned, values = [], []
@@ -129,16 +187,25 @@ class RegularizedSolver:
     def _admm(self, pinned: np.ndarray, values: np.ndarray, sources: Any) -> np.ndarray:
         G, D, area = self._G, self._D, self._area
         n = G.shape[1]
-        # Constrained solves K u = r with u[pinned] = values: u = K⁻¹(r − E λ), λ from a k×k system.
+        # Constrained solves K u = r with u[pinned] = values: u = K⁻¹(r − E λ), λ from a k×k system
+        # (its pieces cached per factorisation).
         E = np.zeros((n, len(pinned)))
         E[pinned, np.arange(len(pinned))] = 1.0
-        Kinv_E = self._factor.solve(E)
-        S = Kinv_E[pinned]  # (k, k)
+        schur: dict = {}
 
-        def solve(rhs: np.ndarray) -> np.ndarray:
-            x = self._factor.solve(rhs)
+        def solve_with(factor, rhs: np.ndarray) -> np.ndarray:
+            if id(factor) not in schur:
+                Kinv_E = factor.solve(E)
+                schur[id(factor)] = (Kinv_E, Kinv_E[pinned])
+            Kinv_E, S = schur[id(factor)]
+            x = factor.solve(rhs)
             lam = np.linalg.solve(S, x[pinned] - values)
             return x - Kinv_E @ lam
+
+        def solve(rhs: np.ndarray, rho: float) -> np.ndarray:
+            if self._W is None:  # Dirichlet: (α + ρ) L u = rhs
+                return solve_with(self._factor, rhs / (self.alpha + rho))
+            return solve_with(self._factor_for(rho), rhs)
 
         rho = np.sqrt(self._total_area)  # the paper's scaling of the penalty
         relax, mu, tau = 1.7, 10.0, 2.0
@@ -158,7 +225,7 @@ class RegularizedSolver:
         u = u0
         for it in range(1, self.max_iterations + 1):
             rhs = b - D @ y + rho * (D @ z)
-            u = solve(rhs / (self.alpha + rho))
+            u = solve(rhs, rho)
             gu = G @ u
             z_old = z
             gu_hat = relax * gu + (1 - relax) * z_old
@@ -182,6 +249,81 @@ class RegularizedSolver:
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
         self.last_iterations = it
         return u
+
+    def all_pairs(self, *, max_iterations: int = 3000, tol: float = 1e-3, rho: float = 3.0) -> np.ndarray:
+        """(n, n) symmetric all-pairs regularised distances (Algorithm 2, symmetric all-pairs ADMM).
+
+        Two copies X ≈ U and R ≈ Uᵀ of the matrix, each column an ADMM for one source against
+        the Dirichlet-regularised objective, tied by the consensus U = max((X + Rᵀ)/2 + (H + Kᵀ)/2ρ₂, 0)
+        with a zero diagonal (Theorem 6.2: the minimiser is symmetric). One factorisation of
+        (α + ρ₁)W_D + ρ₂M_V serves every iteration (fixed penalties ρ₁ = ρ√A, ρ₂ = ρ/√A). Stops
+        when the consensus and gradient residuals fall below ``tol`` relative to U (a warning at the
+        cap; root-mean-square residuals). Memory is about 20 n² doubles: meant for a few thousand vertices (refused above an
+        estimate of the available memory). Dirichlet regulariser only; vertices on components are
+        all treated as one problem (distances across components stay at the cap; mask them).
+        """
+        from .._memory import require_memory
+
+        where = "RegularizedSolver.all_pairs"
+        if self._W is not None:
+            raise InputError(f"{where}: Algorithm 2 is for the Dirichlet regulariser")
+        if self.mesh.n_components != 1:
+            raise InputError(f"{where}: needs a connected mesh ({self.mesh.n_components} components)")
+        G, D, L = self._G, self._D, self._L
+        n, m2 = G.shape[1], G.shape[0]
+        require_memory(8.0 * (8 * n * n + 4 * m2 * n), where, f"all pairs on {n} vertices",
+                       "use pairwise_distances(method='regularized') row by row")
+        a = self._vertex_area
+        A = self._total_area
+        rho1, rho2 = rho * np.sqrt(A), rho / np.sqrt(A)
+        Mv = sp.diags(a)
+        factor = factorize(((self.alpha + rho1) * L + rho2 * Mv).tocsc(), self._backend_name)
+        MP = 0.5 * np.repeat(a[:, None], n, axis=1)  # ½ A_V A_Vᵀ M_V⁻¹ = ½ a 1ᵀ
+        X = np.zeros((n, n))
+        R = np.zeros((n, n))
+        U = np.zeros((n, n))
+        Z = np.zeros((m2, n))
+        Q = np.zeros((m2, n))
+        Y = np.zeros((m2, n))
+        S = np.zeros((m2, n))
+        H = np.zeros((n, n))
+        K = np.zeros((n, n))
+        diag = np.arange(n)
+        for it in range(1, max_iterations + 1):
+            X = factor.solve(MP - D @ Y + rho1 * (D @ Z) - Mv @ H + rho2 * (Mv @ U))
+            R = factor.solve(MP - D @ S + rho1 * (D @ Q) - Mv @ K + rho2 * (Mv @ U.T))
+            GX, GR = G @ X, G @ R
+            Z = _project_columns(Y / rho1 + GX)
+            Q = _project_columns(S / rho1 + GR)
+            U_old = U
+            U = np.maximum((H + K.T) / (2 * rho2) + (X + R.T) / 2, 0.0)
+            U[diag, diag] = 0.0
+            Y += rho1 * (GX - Z)
+            S += rho1 * (GR - Q)
+            H += rho2 * (X - U)
+            K += rho2 * (R - U.T)
+            # Root-mean-square residuals relative to U (the max is dominated by the pinned diagonal).
+            scale = max(np.sqrt(np.mean(U ** 2)), 1e-300)
+            primal = np.sqrt(0.5 * (np.mean((X - U) ** 2) + np.mean((R - U.T) ** 2))) / scale
+            gradient = np.sqrt(0.5 * (np.mean((GX - Z) ** 2) + np.mean((GR - Q) ** 2)))
+            change = np.sqrt(np.mean((U - U_old) ** 2)) / scale
+            if primal < tol and gradient < tol and change < tol:
+                break
+        else:
+            warnings.warn(f"{where}: stopped at max_iterations={max_iterations} before reaching tol={tol}",
+                          GeodesiaWarning, stacklevel=2)
+        self.last_iterations = it
+        out = np.full((self.mesh.n_vertices, self.mesh.n_vertices), np.inf)
+        out[np.ix_(self._active, self._active)] = U
+        return out
+
+
+def _project_columns(v: np.ndarray) -> np.ndarray:
+    """Per face (pairs of rows) and per column, the projection onto the unit disc."""
+    g = v.reshape(-1, 2, v.shape[1])
+    norm = np.sqrt(g[:, 0] ** 2 + g[:, 1] ** 2)
+    scale = np.where(norm > 1, 1 / np.maximum(norm, 1e-300), 1.0)
+    return (g * scale[:, None, :]).reshape(v.shape)
 
 
 def _project(v: np.ndarray) -> np.ndarray:
