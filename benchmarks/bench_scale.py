@@ -80,22 +80,29 @@ def main():
 
 
 def dask_bench(mesh, sources, method):
-    """Distances on a LocalCluster of 1 and 2 processes (the cluster start is not timed)."""
+    """Distances on a LocalCluster of 1 and 2 processes, written by the workers into a Zarr store
+    (the intended use: no dense blocks travel back; the cluster start is not timed)."""
     try:
         import distributed
     except ImportError:
         return
     import resource
+    import shutil
+    import tempfile
 
     times = {}
     for workers in (1, 2):
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) as cluster, \
                 distributed.Client(cluster) as client:
             gd.pairwise_distances(mesh, sources[:2], method=method, client=client, chunk=1)  # warm the workers
+            store = tempfile.mkdtemp(suffix=".zarr")
+            shutil.rmtree(store)
             times[workers], _ = clock(lambda: gd.pairwise_distances(mesh, sources, method=method, client=client,
-                                                                    chunk=max(1, len(sources) // 8)))
+                                                                    chunk=max(1, len(sources) // 16), out=store,
+                                                                    dtype=np.float32))
+            shutil.rmtree(store, ignore_errors=True)
             peak = max(client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss).values())
-    print(f"  {method} on dask: 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
+    print(f"  {method} on dask into Zarr (float32): 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
           f"(speed-up {times[1] / times[2]:.2f}); peak memory per worker {peak / 1024:.0f} MiB")
 
 

@@ -2,7 +2,7 @@
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import apps, examples, grid, linalg, operators
+from . import apps, examples, grid, linalg, operators, viz
 from .apps import (LandmarkIndex, cut_locus, eccentricity, eccentricity_histogram, farthest_point_sampling, geodesic_remesh,
                    fuzzy_geodesic, fuzzy_intersection, geodesic_kernel, histogram_distance, retrieve, voronoi)
 from .distance import (ExactSolver, FastMarchingSolver, GraphSolver, HeatSolver, RegularizedSolver,
@@ -26,6 +26,6 @@ __all__ = [
     "TriangleMesh", "VertexType", "SurfacePoint", "SurfacePoints", "Path", "PropagationResult",
     "distance", "pairwise_distances", "batch_distances", "LandmarkIndex", "voronoi", "farthest_point_sampling", "eccentricity",
     "eccentricity_histogram", "histogram_distance", "retrieve", "fuzzy_geodesic", "fuzzy_intersection",
-    "geodesic_kernel", "cut_locus", "geodesic_remesh", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "geodesic_path", "backtrace_path", "FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "ShortenedPath", "correct_path", "trace_geodesic", "trace_geodesics", "exp_map", "TraceResult", "load", "save", "save_field", "examples",
+    "geodesic_kernel", "cut_locus", "geodesic_remesh", "GraphSolver", "ExactSolver", "HeatSolver", "FastMarchingSolver", "VirtualSourceSolver", "RegularizedSolver", "operators", "linalg", "grid", "viz", "geodesic_path", "backtrace_path", "FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "ShortenedPath", "correct_path", "trace_geodesic", "trace_geodesics", "exp_map", "TraceResult", "load", "save", "save_field", "examples",
     "GeodesiaError", "MeshError", "InputError", "SolverError", "GeodesiaWarning",
 ]

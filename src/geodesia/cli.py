@@ -111,6 +111,25 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_view(args: argparse.Namespace) -> int:
+    from .paths import geodesic_path
+    from .viz import show
+
+    mesh = _load_quietly(args.mesh)
+    field, paths, sources = None, [], []
+    if args.source or args.source_point:
+        sources_arg = _parse_sources(args)
+        field = distance(mesh, sources_arg, method=args.method)
+        sources = list(args.source or [])
+    if args.path:
+        a, b = args.path
+        paths.append(geodesic_path(mesh, a, b, method=args.path_method))
+    out = show(mesh, field, args.output, paths=paths, sources=sources, title=FilePath(args.mesh).name,
+               max_faces=args.max_faces)
+    print(f"wrote {out} (open it in a browser; it works offline)")
+    return 0
+
+
 def _cmd_path(args: argparse.Namespace) -> int:
     from .paths import geodesic_path
 
@@ -252,6 +271,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-distance", type=float, default=None)
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
     p.set_defaults(run=_cmd_distance)
+
+    p = sub.add_parser("view", help="an interactive offline HTML view: field, isolines, sources, paths")
+    p.add_argument("mesh")
+    p.add_argument("--source", "-s", action="append", type=int, metavar="VERTEX", help="source vertex (repeatable)")
+    p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
+                   help="source inside a face, by barycentric coordinates (repeatable)")
+    p.add_argument("--method", "-m", default="heat", choices=sorted(SOLVERS), help="distance method for the field")
+    p.add_argument("--path", nargs=2, type=int, metavar=("FROM", "TO"), help="draw a geodesic path too")
+    p.add_argument("--path-method", default="exact", choices=sorted(PATH_METHODS))
+    p.add_argument("--max-faces", type=int, default=200_000, help="decimate the display (never the data) above this")
+    p.add_argument("--output", "-o", default="geodesia.html")
+    p.set_defaults(run=_cmd_view)
 
     p = sub.add_parser("path", help="a geodesic path between two vertices")
     p.add_argument("mesh")

@@ -122,31 +122,80 @@ def render_png(mesh: TriangleMesh, field: Any = None, out: str | os.PathLike = "
     return str(out)
 
 
+def decimate_for_display(mesh: TriangleMesh, field: np.ndarray | None, max_faces: int):
+    """A coarser copy for display only (vertex clustering on a grid, fields averaged per cluster)
+    when ``mesh`` has more than ``max_faces`` faces; else the mesh itself. Returns (V, F, field)."""
+    v, f = mesh.vertices, mesh.faces
+    if mesh.n_faces <= max_faces:
+        return v, f, field
+    lo, hi = v.min(0), v.max(0)
+    cells = max(8, int(np.sqrt(max_faces / 2)))  # about 2 cells² faces on a closed surface
+    key = np.floor((v - lo) / max(float(np.max(hi - lo)), 1e-300) * cells).astype(np.int64)
+    cid = np.unique(key, axis=0, return_inverse=True)[1].reshape(-1)
+    k = int(cid.max()) + 1
+    count = np.bincount(cid, minlength=k)
+    nv = np.stack([np.bincount(cid, weights=v[:, c], minlength=k) for c in range(3)], 1) / count[:, None]
+    nf = cid[f]
+    keep = (nf[:, 0] != nf[:, 1]) & (nf[:, 1] != nf[:, 2]) & (nf[:, 0] != nf[:, 2])
+    nf = np.unique(nf[keep], axis=0)
+    nfield = None
+    if field is not None:
+        finite = np.isfinite(field)
+        total = np.bincount(cid[finite], weights=field[finite], minlength=k)
+        n_finite = np.bincount(cid[finite], minlength=k)
+        nfield = np.where(n_finite > 0, total / np.maximum(n_finite, 1), np.nan)
+    return nv, nf, nfield
+
+
 def show(mesh: TriangleMesh, field: Any = None, out: str | os.PathLike = "geodesia.html", *,
-         paths: Sequence[Path] = (), levels: int = 12, colorscale: str = "Viridis") -> str:
-    """Write a self-contained interactive HTML view (plotly, works offline) and return its path."""
+         paths: Sequence[Path] = (), sources: Any = (), levels: int = 12, colorscale: str = "Viridis",
+         title: str | None = None, max_faces: int = 200_000) -> str:
+    """Write a self-contained interactive HTML view (plotly with its JavaScript embedded: no network
+    at view time) and return its path: the mesh coloured by ``field`` with a colour bar, isolines
+    (marching triangles on the piecewise-linear field, computed here), ``sources`` (vertex indices)
+    as markers, ``paths`` as thick lines, and hover with vertex index and value. Meshes above
+    ``max_faces`` are decimated *for display only* (vertex clustering; isolines and values come
+    from the full data) and the page says so."""
     try:
         import plotly.graph_objects as go
     except ImportError:
         raise InputError("show needs plotly (pip install 'geodesia[viz]')") from None
-    v, f = mesh.vertices, mesh.faces
+    d = None if field is None else _as_field(mesh, field, "show")
+    v, f, shown = decimate_for_display(mesh, d, max_faces)
+    decimated = len(f) != mesh.n_faces
     mesh_kw: dict[str, Any] = dict(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2])
     traces = []
-    if field is not None:
-        d = _as_field(mesh, field, "show")
-        shown = np.where(np.isfinite(d), d, np.nan)
-        traces.append(go.Mesh3d(**mesh_kw, intensity=shown, colorscale=colorscale, colorbar=dict(title="distance")))
+    if d is not None:
+        shown = np.where(np.isfinite(shown), shown, np.nan)
+        label = "cluster" if decimated else "vertex"
+        text = [f"{label} {i}: {x:.6g}" for i, x in enumerate(shown)]
+        traces.append(go.Mesh3d(**mesh_kw, intensity=shown, colorscale=colorscale, colorbar=dict(title="distance"),
+                                text=text, hoverinfo="text"))
         for seg in isolines(mesh, d, levels):
             xyz = np.concatenate([seg, np.full((len(seg), 1, 3), np.nan)], axis=1).reshape(-1, 3)
             traces.append(go.Scatter3d(x=xyz[:, 0], y=xyz[:, 1], z=xyz[:, 2], mode="lines",
                                        line=dict(color="black", width=2), showlegend=False, hoverinfo="skip"))
     else:
-        traces.append(go.Mesh3d(**mesh_kw, color="lightgray"))
+        traces.append(go.Mesh3d(**mesh_kw, color="lightgray",
+                                text=[f"{'cluster' if decimated else 'vertex'} {i}" for i in range(len(v))],
+                                hoverinfo="text"))
     for path in paths:
         p = path.points
         traces.append(go.Scatter3d(x=p[:, 0], y=p[:, 1], z=p[:, 2], mode="lines",
                                    line=dict(color="red", width=6), name=f"path ({path.length:.4g})"))
+    src = np.atleast_1d(np.asarray(sources, dtype=np.int64)) if len(np.atleast_1d(sources)) else np.zeros(0, int)
+    if len(src):
+        if src.min() < 0 or src.max() >= mesh.n_vertices:
+            raise InputError(f"show: sources must be vertex indices in [0, {mesh.n_vertices})")
+        q = mesh.vertices[src]
+        traces.append(go.Scatter3d(x=q[:, 0], y=q[:, 1], z=q[:, 2], mode="markers", name="sources",
+                                   marker=dict(size=6, color="red"), text=[f"source {s}" for s in src],
+                                   hoverinfo="text"))
     fig = go.Figure(traces)
-    fig.update_layout(scene=dict(aspectmode="data"), margin=dict(l=0, r=0, t=0, b=0))
+    heading = title or ""
+    if decimated:
+        heading += f" (display decimated to {len(f)} of {mesh.n_faces} faces; values and isolines from the full mesh)"
+    fig.update_layout(scene=dict(aspectmode="data"), margin=dict(l=0, r=0, t=30 if heading else 0, b=0),
+                      title=dict(text=heading.strip()) if heading else None)
     fig.write_html(str(out), include_plotlyjs=True, full_html=True)
     return str(out)
