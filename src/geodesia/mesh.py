@@ -15,7 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import _core
-from .errors import GeodesiaWarning, MeshError
+from .errors import GeodesiaWarning, InputError, MeshError
 
 __all__ = ["TriangleMesh", "VertexType"]
 
@@ -164,16 +164,57 @@ class TriangleMesh:
             if "triangle" not in cells:
                 raise MeshError(f"TriangleMesh.from_any: meshio mesh has no triangles (cells: {list(cells)})")
             return cls(obj.points, cells["triangle"])
+        if hasattr(obj, "faces") and hasattr(obj, "vertices"):  # trimesh (its .triangles are coordinates)
+            return cls(np.asarray(obj.vertices), np.asarray(obj.faces))
         if hasattr(obj, "triangles") and hasattr(obj, "vertices"):  # open3d
             return cls(np.asarray(obj.vertices), np.asarray(obj.triangles))
-        if hasattr(obj, "faces") and hasattr(obj, "vertices"):  # trimesh
-            return cls(np.asarray(obj.vertices), np.asarray(obj.faces))
         if hasattr(obj, "points") and hasattr(obj, "faces") and hasattr(obj, "is_all_triangles"):  # pyvista
             flat = np.asarray(obj.faces)
             if not obj.is_all_triangles:
                 raise MeshError("TriangleMesh.from_any: pyvista mesh is not all triangles (call .triangulate())")
             return cls(np.asarray(obj.points), flat.reshape(-1, 4)[:, 1:])
         raise MeshError(f"TriangleMesh.from_any: cannot read a mesh from {type(obj).__name__}")
+
+    def _fields(self, fields: Any) -> dict:
+        out = {}
+        for name, value in (fields or {}).items():
+            a = np.asarray(value)
+            if a.shape[:1] != (self.n_vertices,):
+                raise InputError(f"TriangleMesh: field {name!r} must have one value per vertex; got shape {a.shape}")
+            out[str(name)] = a
+        return out
+
+    def to_trimesh(self, fields: Any = None):
+        """A ``trimesh.Trimesh`` (vertex order kept; ``fields``: name -> per-vertex array as
+        vertex attributes)."""
+        try:
+            import trimesh
+        except ImportError:
+            raise InputError("to_trimesh needs trimesh (pip install 'geodesia[io]')") from None
+        m = trimesh.Trimesh(self.vertices.copy(), self.faces.copy(), process=False)
+        for name, a in self._fields(fields).items():
+            m.vertex_attributes[name] = a
+        return m
+
+    def to_meshio(self, fields: Any = None):
+        """A ``meshio.Mesh`` with ``fields`` as point data."""
+        try:
+            import meshio
+        except ImportError:
+            raise InputError("to_meshio needs meshio (pip install 'geodesia[io]')") from None
+        return meshio.Mesh(self.vertices.copy(), [("triangle", self.faces.copy())], point_data=self._fields(fields))
+
+    def to_pyvista(self, fields: Any = None):
+        """A ``pyvista.PolyData`` with ``fields`` as point data."""
+        try:
+            import pyvista
+        except ImportError:
+            raise InputError("to_pyvista needs pyvista (pip install pyvista)") from None
+        cells = np.hstack([np.full((self.n_faces, 1), 3), self.faces]).ravel()
+        m = pyvista.PolyData(self.vertices.copy(), cells)
+        for name, a in self._fields(fields).items():
+            m.point_data[name] = a
+        return m
 
     def __repr__(self) -> str:
         return (
