@@ -63,7 +63,7 @@ def test_demo(tmp_path, capsys):
 def test_errors_are_one_line(mesh_file, tmp_path, argv, message):
     argv = [str(mesh_file) if a == "MESH" else a for a in argv]
     proc = subprocess.run([sys.executable, "-m", "geodesia.cli", *argv], capture_output=True, text=True, cwd=tmp_path)
-    assert proc.returncode == 2
+    assert proc.returncode == 1  # a user error
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("geodesia: error:") and message in lines[0]
     assert "Traceback" not in proc.stderr
@@ -104,3 +104,23 @@ def test_path_and_pairwise_commands(mesh_file, tmp_path, capsys):
 def test_distance_command_every_method(mesh_file, method, capsys):
     assert main(["distance", str(mesh_file), "-s", "0", "-m", method]) == 0
     assert "96 vertices reached" in capsys.readouterr().out
+
+
+def test_json_summaries_source_syntax_and_bench(mesh_file, tmp_path, capsys):
+    import json
+
+    listing = tmp_path / "sources.txt"
+    listing.write_text("0\n5:0.2,0.3,0.5\n")
+    assert main(["distance", str(mesh_file), "-s", "@" + str(listing), "-s", "7", "--json"]) == 0
+    facts = json.loads(capsys.readouterr().out)
+    m = gd.load(mesh_file)
+    expected = gd.distance(m, [0, gd.SurfacePoint(5, [0.2, 0.3, 0.5]), 7])
+    assert facts["reached"] == m.n_vertices and facts["max"] == pytest.approx(expected.max())
+    assert main(["path", str(mesh_file), "-s", "0", "-t", "50", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["length"] > 0
+    assert main(["bench", "--mesh", "cylinder", "--methods", "graph,exact", "--json"]) == 0
+    rows = {r["method"]: r for r in json.loads(capsys.readouterr().out)["results"]}
+    assert rows["exact"]["mean_error"] < 1e-9 < rows["graph"]["mean_error"]
+    assert main(["distance", str(mesh_file), "-s", "1:0.5"]) == 1  # a malformed face point: a user error
+    assert main(["distance", "--no-such-option"]) == 1
+    assert main(["--help"]) == 0

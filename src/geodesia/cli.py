@@ -73,13 +73,39 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _source(token: str) -> Any:
+    """``V`` (a vertex) or ``F:b0,b1,b2`` (a face point)."""
+    token = token.strip()
+    if ":" in token:
+        face, bary = token.split(":", 1)
+        values = [float(x) for x in bary.split(",")]
+        if len(values) != 3:
+            raise GeodesiaError(f"source {token!r}: a face point is FACE:B0,B1,B2")
+        return SurfacePoint(int(face), values)
+    try:
+        return int(token)
+    except ValueError:
+        raise GeodesiaError(f"source {token!r} is neither a vertex index nor FACE:B0,B1,B2") from None
+
+
 def _parse_sources(args: argparse.Namespace) -> list[Any]:
-    sources: list[Any] = [int(s) for s in args.source or []]
+    """--source V | F:b0,b1,b2 | @file (one source per line), repeatable; --source-point F b0 b1 b2."""
+    sources: list[Any] = []
+    for item in args.source or []:
+        if item.startswith("@"):
+            lines = FilePath(item[1:]).read_text().split()
+            sources.extend(_source(x) for x in lines if x.strip())
+        else:
+            sources.append(_source(item))
     for face, *bary in args.source_point or []:
         sources.append(SurfacePoint(int(face), [float(b) for b in bary]))
     if not sources:
-        raise GeodesiaError("give at least one --source VERTEX or --source-point FACE B0 B1 B2")
+        raise GeodesiaError("give at least one --source VERTEX (or FACE:B0,B1,B2, or @file)")
     return sources
+
+
+def _vertex_sources(sources: list[Any]) -> list[int]:
+    return [s for s in sources if isinstance(s, int)]
 
 
 def _write_output(out: str, mesh: TriangleMesh, d: np.ndarray) -> None:
@@ -96,6 +122,11 @@ def _summary(d: np.ndarray, seconds: float) -> str:
             f"max {finite.max():.6g}, mean {finite.mean():.6g}; {seconds * 1e3:.1f} ms")
 
 
+def _report(args: argparse.Namespace, text: str, facts: dict) -> None:
+    """One summary: a line of text, or with --json a JSON object."""
+    print(json.dumps(facts) if getattr(args, "json", False) else text)
+
+
 def _cmd_distance(args: argparse.Namespace) -> int:
     mesh = _load_quietly(args.mesh)
     sources = _parse_sources(args)
@@ -103,11 +134,14 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     options = {} if args.max_distance is None else {"max_distance": args.max_distance}
     d = distance(mesh, sources, method=args.method, **options)
     seconds = time.perf_counter() - t0
-    print(f"{args.mesh}: {mesh.n_vertices} vertices, {mesh.n_faces} faces; method {args.method}")
-    print(_summary(d, seconds))
     if args.output:
         _write_output(args.output, mesh, d)
-        print(f"wrote {args.output}")
+    finite = d[np.isfinite(d)]
+    _report(args, f"{args.mesh}: {mesh.n_vertices} vertices, {mesh.n_faces} faces; method {args.method}\n"
+                  + _summary(d, seconds) + (f"\nwrote {args.output}" if args.output else ""),
+            {"mesh": args.mesh, "method": args.method, "n_vertices": mesh.n_vertices, "reached": int(len(finite)),
+             "unreachable": int(len(d) - len(finite)), "max": float(finite.max()), "mean": float(finite.mean()),
+             "seconds": seconds, "output": args.output})
     return 0
 
 
@@ -120,7 +154,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     if args.source or args.source_point:
         sources_arg = _parse_sources(args)
         field = distance(mesh, sources_arg, method=args.method)
-        sources = list(args.source or [])
+        sources = _vertex_sources(sources_arg)
     if args.path:
         a, b = args.path
         paths.append(geodesic_path(mesh, a, b, method=args.path_method))
@@ -137,11 +171,12 @@ def _cmd_path(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     path = geodesic_path(mesh, args.source, args.target, method=args.method)
     seconds = time.perf_counter() - t0
-    print(f"path {args.source} -> {args.target} ({args.method}): length {path.length:.6g}, {len(path)} points; "
-          f"{seconds * 1e3:.1f} ms")
     if args.output:
         np.save(args.output, path.points) if args.output.endswith(".npy") else np.savetxt(args.output, path.points)
-        print(f"wrote {args.output}")
+    _report(args, f"path {args.source} -> {args.target} ({args.method}): length {path.length:.6g}, {len(path)} points; "
+                  f"{seconds * 1e3:.1f} ms" + (f"\nwrote {args.output}" if args.output else ""),
+            {"source": args.source, "target": args.target, "method": args.method, "length": path.length,
+             "points": len(path), "seconds": seconds, "output": args.output})
     return 0
 
 
@@ -153,10 +188,34 @@ def _cmd_remesh(args: argparse.Namespace) -> int:
     result = geodesic_remesh(mesh, args.n, method=args.method, density="curvature" if args.adaptive else None)
     seconds = time.perf_counter() - t0
     out = result.mesh
-    print(f"remeshed to {out.n_vertices} vertices, {out.n_faces} faces ({result.added} added by topology fixes; "
-          f"Euler characteristic {out.euler_characteristic}) in {seconds:.2f} s")
     save(args.output, out)
-    print(f"wrote {args.output}")
+    _report(args, f"remeshed to {out.n_vertices} vertices, {out.n_faces} faces ({result.added} added by topology "
+                  f"fixes; Euler characteristic {out.euler_characteristic}) in {seconds:.2f} s\nwrote {args.output}",
+            {"vertices": out.n_vertices, "faces": out.n_faces, "added": result.added,
+             "euler_characteristic": out.euler_characteristic, "seconds": seconds, "output": args.output})
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    """Every distance method on a built-in mesh with a known answer: time and mean error."""
+    from .distance import SOLVERS
+
+    mesh = _DEMO_MESHES[args.mesh]()
+    exact = mesh.analytic_distance(0)
+    rows = []
+    for method in sorted(SOLVERS) if args.methods is None else args.methods.split(","):
+        t0 = time.perf_counter()
+        d = distance(mesh, 0, method=method)
+        seconds = time.perf_counter() - t0
+        ok = np.isfinite(exact) & np.isfinite(d)
+        rows.append({"method": method, "seconds": seconds,
+                     "mean_error": float(np.mean(np.abs(d[ok] - exact[ok])) / max(float(np.max(exact[ok])), 1e-300))})
+    if args.json:
+        print(json.dumps({"mesh": args.mesh, "n_vertices": mesh.n_vertices, "results": rows}))
+    else:
+        print(f"{args.mesh}: {mesh.n_vertices} vertices, source 0, error relative to the largest distance")
+        for r in rows:
+            print(f"  {r['method']:15s} {r['seconds'] * 1e3:9.1f} ms   mean error {r['mean_error']:.2e}")
     return 0
 
 
@@ -264,17 +323,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("distance", help="distance field from sources")
     p.add_argument("mesh")
-    p.add_argument("--source", "-s", action="append", type=int, metavar="VERTEX", help="source vertex (repeatable)")
+    p.add_argument("--source", "-s", action="append", metavar="SOURCE",
+                   help="a vertex V, a face point F:B0,B1,B2 or @file with one per line (repeatable)")
     p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
                    help="source inside a face, by barycentric coordinates (repeatable)")
     p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
     p.add_argument("--max-distance", type=float, default=None)
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_distance)
 
     p = sub.add_parser("view", help="an interactive offline HTML view: field, isolines, sources, paths")
     p.add_argument("mesh")
-    p.add_argument("--source", "-s", action="append", type=int, metavar="VERTEX", help="source vertex (repeatable)")
+    p.add_argument("--source", "-s", action="append", metavar="SOURCE",
+                   help="a vertex V, a face point F:B0,B1,B2 or @file with one per line (repeatable)")
     p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
                    help="source inside a face, by barycentric coordinates (repeatable)")
     p.add_argument("--method", "-m", default="heat", choices=sorted(SOLVERS), help="distance method for the field")
@@ -290,6 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", "-t", type=int, required=True)
     p.add_argument("--method", "-m", default="fast_marching", choices=sorted(PATH_METHODS))
     p.add_argument("--output", "-o", help=".npy or text file of the path's (k, 3) points")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_path)
 
     p = sub.add_parser("remesh", help="geodesic Delaunay remeshing with n well-spread vertices")
@@ -298,7 +361,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", "-m", default="fast_marching", choices=sorted(SOLVERS))
     p.add_argument("--adaptive", action="store_true", help="denser where the mean curvature is high")
     p.add_argument("--output", "-o", required=True, help="output mesh (.obj, .off, .ply, .stl, ...)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_remesh)
+
+    p = sub.add_parser("bench", help="time every distance method on a built-in mesh with a known answer")
+    p.add_argument("--mesh", default="cylinder", choices=sorted(set(_DEMO_MESHES) - {"torus"}),
+                   help="a built-in mesh with an analytic distance")
+    p.add_argument("--methods", default=None, help="comma-separated (default: all)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.set_defaults(run=_cmd_bench)
 
     p = sub.add_parser("pairwise", help="a distance matrix (sources x all vertices)")
     p.add_argument("mesh")
@@ -328,15 +399,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Exit status 0 ok, 1 user error (bad arguments, files or input, named in one line), 2 internal
+    error (a bug or a third-party failure, also one line)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (its own message, then 1)
+        return 0 if exc.code in (0, None) else 1
     try:
         return int(args.run(args))
     except (GeodesiaError, ValueError, OSError) as exc:
         print(f"geodesia: error: {exc}", file=sys.stderr)
-        return 2
+        return 1
     except Exception as exc:  # a bug or a third-party failure: still one line, named
-        print(f"geodesia: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"geodesia: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 2
 
 
