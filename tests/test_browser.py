@@ -23,7 +23,9 @@ def _screenshot(page: Path, png: Path, tmp: Path) -> str:
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
            f"--user-data-dir={tmp / 'profile'}", "--enable-logging=stderr", "--v=0", "--virtual-time-budget=8000",
            "--window-size=1000,800", f"--screenshot={png}", page.as_uri()]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    # The browser must not inherit a sanitizer preload (tools/sanitize.sh runs the suite under one).
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
     return proc.stderr
 
 
