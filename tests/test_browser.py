@@ -8,6 +8,7 @@ import os
 import re
 import shutil
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -68,3 +69,35 @@ def test_view_command_writes_an_offline_page(tmp_path, capsys):
     html = out.read_text()
     assert "vertex 0:" in html and "sources" in html and "path (" in html
     assert "wrote" in capsys.readouterr().out
+
+
+SHARED = ["spot.obj", "truck.obj", "fertility.off", "fandisk.obj", "face.obj", "stanford-bunny.obj",
+          "armadillo.obj", "nefertiti.obj", "ogre.obj", "macaque_147k.ply"]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
+@pytest.mark.parametrize("name", SHARED)
+def test_geodesia_view_of_every_shared_mesh_renders(name, tmp_path):
+    """`geodesia view MESH -s V` on each real mesh (heat field; display decimated above 200k faces)."""
+    from matplotlib import image
+
+    from conftest import shared_mesh_path
+    from geodesia.cli import main
+
+    path = shared_mesh_path(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        mesh = gd.load(path)
+    v = int(np.flatnonzero(np.asarray(mesh.vertex_components) >= 0)[0])
+    page = tmp_path / "view.html"
+    assert main(["view", str(path), "-s", str(v), "--method", "heat", "-o", str(page)]) == 0
+    png = tmp_path / "view.png"
+    log = _screenshot(page, png, tmp_path)
+    assert png.exists(), log[-2000:]
+    errors = [line for line in log.splitlines() if "Uncaught" in line or ("CONSOLE" in line and "rror" in line)]
+    assert not errors, errors
+    img = image.imread(png)[..., :3]
+    h, w = img.shape[:2]
+    colours = np.unique((img[h // 4: 3 * h // 4, w // 4: 3 * w // 4].reshape(-1, 3) * 255).astype(np.uint8), axis=0)
+    assert len(colours) > 50, "the canvas looks blank"
+

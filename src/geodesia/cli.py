@@ -313,7 +313,19 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="geodesia", description="Geodesic distances on triangle meshes.")
+    parser = argparse.ArgumentParser(
+        prog="geodesia", description="Geodesic distances, paths and their applications on triangle meshes.",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  geodesia demo                                        # a built-in mesh: field, pictures, page
+  geodesia info bunny.obj --json
+  geodesia distance bunny.obj -s 0 -s 5:0.2,0.3,0.5 -m exact -o d.ply
+  geodesia path bunny.obj -s 0 -t 1234 -m flip -o path.npy
+  geodesia view bunny.obj -s 0 --path 0 1234 -o view.html
+  geodesia remesh bunny.obj -n 5000 --adaptive -o bunny_5k.ply
+  geodesia pairwise bunny.obj --sources 0,5,9 -m heat -o D.npy
+  geodesia batch meshes/ --sources 0 -m heat -o all.zarr
+  geodesia bench --mesh cone --json
+run "geodesia COMMAND --help" for each command's options.""")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("info", help="counts, boundary, manifoldness, genus and bad elements of a mesh")
