@@ -338,7 +338,7 @@ class TriangleMesh:
         """Edge- and vertex-manifold."""
         return self.is_edge_manifold and self.is_vertex_manifold
 
-    @property
+    @cached_property
     def is_consistently_oriented(self) -> bool:
         return len(self.inconsistent_edges) == 0
 

@@ -32,6 +32,15 @@ class Path:
         return len(self.points)
 
     @classmethod
+    def _trusted(cls, points: np.ndarray, surface_points: SurfacePoints, length: float) -> "Path":
+        """An open path from the core's output, without the dataclass machinery (a hot path)."""
+        self = object.__new__(cls)
+        for name, value in (("points", points), ("surface_points", surface_points), ("length", length),
+                            ("closed", False)):
+            object.__setattr__(self, name, value)
+        return self
+
+    @classmethod
     def on_surface(cls, mesh, surface_points: SurfacePoints, *, closed: bool = False) -> "Path":
         """The open polyline through ``surface_points`` of ``mesh``, its length measured in 3D."""
         points = np.einsum("kc,kcd->kd", surface_points.barycentric, mesh.vertices[mesh.faces[surface_points.faces]])

@@ -93,8 +93,7 @@ def trace_geodesic(mesh: TriangleMesh, start: Any, direction: Any, length: float
         faces, barys, travelled, boundary, end_dir, points = _core.trace_geodesic(
             mesh.connectivity, mesh.vertices, face, np.ascontiguousarray(bary, dtype=np.float64), d, float(length), 0)
     points.flags.writeable = False
-    path = Path(points=points, surface_points=SurfacePoints._trusted(faces, barys),
-                length=float(travelled), closed=False)
+    path = Path._trusted(points, SurfacePoints._trusted(faces, barys), float(travelled))
     return TraceResult(path, SurfacePoint._trusted(int(faces[-1]), tuple(barys[-1].tolist())), end_dir, float(travelled),
                        bool(boundary))
 
