@@ -267,3 +267,28 @@ def test_point_to_point_pruning_keeps_exact_answers_and_paths(make):
         mid = int(np.argsort(full)[m.n_vertices // 3])
         solver.distance(source, targets=[mid])
         assert solver.last_windows < 0.5 * full_windows
+
+
+def test_distance_at_surface_points():
+    rng = np.random.default_rng(0)
+    plane = gd.examples.plane_grid(21, 21, jitter=0.2)
+    solver = gd.ExactSolver(plane)
+    solver.distance([0, 200])
+    pts = gd.SurfacePoints(rng.integers(0, plane.n_faces, 20), rng.dirichlet([1, 1, 1], 20))
+    P = pts.positions(plane)
+    straight = np.minimum(np.linalg.norm(P - plane.vertices[0], axis=1), np.linalg.norm(P - plane.vertices[200], axis=1))
+    np.testing.assert_allclose(solver.distance_at(pts), straight, rtol=1e-12, atol=1e-14)  # flat: straight lines
+    assert solver.distance_at([7])[0] == solver.distance([0, 200])[7]
+    # On a sphere: inside the triangle-inequality bracket of the corners, near the great circle.
+    sphere = gd.examples.icosphere(4)
+    s = gd.ExactSolver(sphere)
+    dv = s.distance(0)
+    pts = gd.SurfacePoints(rng.integers(0, sphere.n_faces, 20), rng.dirichlet([1, 1, 1], 20))
+    P, C = pts.positions(sphere), sphere.faces[pts.faces]
+    d = s.distance_at(pts)
+    gap = np.linalg.norm(sphere.vertices[C] - P[:, None], axis=2)
+    assert np.all(d >= np.max(dv[C] - gap, axis=1) - 1e-12) and np.all(d <= np.min(dv[C] + gap, axis=1) + 1e-12)
+    great = np.arccos(np.clip(P @ sphere.vertices[0] / np.linalg.norm(P, axis=1), -1, 1))
+    assert np.abs(d - great).max() < 5e-3
+    with pytest.raises(gd.InputError, match="first"):
+        gd.ExactSolver(sphere).distance_at([0])

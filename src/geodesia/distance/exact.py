@@ -120,6 +120,52 @@ class ExactSolver:
         upper = self._graph.distance(pts.as_surface_points(self.mesh), targets=target_vertices)[target_vertices]
         return np.ascontiguousarray(self.mesh.vertices), np.ascontiguousarray(upper, dtype=np.float64)
 
+    def distance_at(self, points: Any) -> np.ndarray:
+        """Exact distance from the last query's sources to each of ``points`` (vertices or face
+        points), as a (k,) array.
+
+        A vertex is read from the last field. A face point p is answered by symmetry: one
+        propagation from p, stopped once the sources' vertices are final (the point-to-point
+        pruning keeps it local for a few sources), d(p) = min over them. Exact for vertex
+        sources; a face-point source s contributes min over its face's corners c of
+        d(p, c) + |c − s| (and |p − s| when p and s share a face), an upper bound.
+        """
+        where = "ExactSolver.distance_at"
+        if self._last is None:
+            raise InputError(f"{where}: call distance() or propagate() first")
+        src, dist, _ = self._last
+        q = as_points(self.mesh, points, where, name="points")
+        out = np.empty(len(q))
+        src_vertices = np.unique(src.vertex[src.is_vertex]).astype(np.int64)
+        offsets = self.mesh.connectivity.vertex_face_offsets
+        src_vertices = src_vertices[offsets[src_vertices] < offsets[src_vertices + 1]]  # on a face
+        face_sources = [(int(f), b) for f, b, v in zip(src.face, src.bary, src.vertex) if v < 0]
+        corners = np.unique(np.concatenate([self.mesh.faces[f] for f, _ in face_sources])) if face_sources else \
+            np.zeros(0, np.int64)
+        targets = np.unique(np.concatenate([src_vertices, corners])).astype(np.int64)
+        for i in range(len(q)):
+            if q.is_vertex[i]:
+                out[i] = dist[q.vertex[i]]
+                continue
+            f, b = int(q.face[i]), q.bary[i]
+            here = type(q)(np.array([-1]), np.array([f]), b[None])
+            positions, upper = self._target_bounds(here, targets)
+            try:
+                d_p, *_ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]), np.zeros(1, np.int32),
+                                       np.inf, targets, self._max_windows, positions, upper)
+            except RuntimeError as exc:
+                raise SolverError(f"{where}: {exc}") from None
+            best = float(d_p[src_vertices].min()) if len(src_vertices) else np.inf
+            p = b @ self.mesh.vertices[self.mesh.faces[f]]
+            for g, bs in face_sources:  # upper bounds through the source's face corners
+                s_pos = bs @ self.mesh.vertices[self.mesh.faces[g]]
+                cs = self.mesh.faces[g]
+                best = min(best, float(np.min(d_p[cs] + np.linalg.norm(self.mesh.vertices[cs] - s_pos, axis=1))))
+                if g == f:
+                    best = min(best, float(np.linalg.norm(p - s_pos)))
+            out[i] = best
+        return out
+
     def path_to(self, target: Any) -> Path:
         """The exact shortest path from the last query's sources to a vertex ``target``.
 
