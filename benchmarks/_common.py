@@ -37,6 +37,29 @@ def timed_pair(ours: Callable[[], object], theirs: Callable[[], object], repeat:
     return statistics.median(a), statistics.median(b), ra, rb
 
 
+def clock(fn: Callable[[], object]) -> tuple[float, object]:
+    """(seconds, result) of one call."""
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def load_quietly(path):
+    """A shared mesh, without the warnings its known defects raise (they are tested elsewhere)."""
+    import warnings
+
+    import geodesia as gd
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        return gd.load(path)
+
+
+def peers_accept(mesh) -> bool:
+    """What potpourri3d/geometry-central take: manifold, oriented, no unreferenced vertices."""
+    return mesh.is_manifold and mesh.is_consistently_oriented and not len(mesh.unreferenced_vertices)
+
+
 def machine() -> str:
     import numpy
     import scipy

@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import argparse
 import time
-import warnings
 
 import numpy as np
 
 import geodesia as gd
-from _common import machine, mesh_paths
+from _common import clock, load_quietly, machine, mesh_paths
 
 
 def naive_fps(mesh, n, start):
@@ -59,12 +58,8 @@ def bench(name, mesh, n):
           f"(ratio {t_local / t_naive:.3f}, same samples: {same}); final radius {fps.radii[-1]:.4g}")
     print(f"{'':20s} per-sample solve: " + ", ".join(f"#{k}: {t * 1e3:.2f} ms" for k, t in blocks)
           + f"; Voronoi of 100 seeds with boundaries: {t_vor:.2f} s ({len(vd.boundaries)} adjacent pairs)")
-    t0 = time.perf_counter()
-    gd.farthest_point_sampling(mesh, 5 * n, start=start)
-    t_fps5 = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    remesh = gd.geodesic_remesh(mesh, 5 * n)
-    t_remesh = time.perf_counter() - t0
+    t_fps5, _ = clock(lambda: gd.farthest_point_sampling(mesh, 5 * n, start=start))
+    t_remesh, remesh = clock(lambda: gd.geodesic_remesh(mesh, 5 * n))
     out = remesh.mesh
     print(f"{'':20s} remesh to {5 * n}: {t_remesh:.2f} s ({t_fps5 / t_remesh:.0%} in the sampling's distance "
           f"queries), {out.n_vertices} V ({remesh.added} added by the topology fixes), chi {out.euler_characteristic} "
@@ -82,9 +77,7 @@ def main():
         bench("icosphere(4)", gd.examples.icosphere(4), 100)
         return
     for path in mesh_paths(args.meshes or ["stanford-bunny.obj", "macaque_147k.ply"]):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
+        mesh = load_quietly(path)
         bench(path.name, mesh, args.n)
 
 

@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import default_source, machine, mesh_paths, timed_pair
+from _common import default_source, load_quietly, machine, mesh_paths, timed_pair
 from bench_heat import clean
 
 
@@ -80,9 +80,7 @@ def main():
         bench("icosphere(4)", gd.examples.icosphere(4), 1)
         return
     for path in mesh_paths(args.meshes):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
+        mesh = load_quietly(path)
         bench(path.name, mesh, args.repeat)
 
 

@@ -18,7 +18,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import default_source, machine, mesh_paths, timed_pair
+from _common import default_source, load_quietly, machine, mesh_paths, timed_pair
 
 
 def exact_reference(v, f, src):
@@ -114,9 +114,7 @@ def main():
         bench("icosphere(4)", gd.examples.icosphere(4), 1, 10)
         return
     for path in mesh_paths(args.meshes):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
+        mesh = load_quietly(path)
         if not mesh.is_manifold:  # potpourri3d and libigl need manifold input; ours is tested in tests/
             print(f"\n{path.name}: skipped (non-manifold: the peers cannot run)")
             continue

@@ -12,13 +12,11 @@ Martínez–Velho–Carvalho correction of the fast-marching path.
 from __future__ import annotations
 
 import argparse
-import time
-import warnings
 
 import numpy as np
 
 import geodesia as gd
-from _common import default_source, machine, mesh_paths, timed_pair
+from _common import clock, default_source, load_quietly, machine, mesh_paths, peers_accept, timed_pair
 
 
 def bench(name, mesh, repeat):
@@ -32,15 +30,9 @@ def bench(name, mesh, repeat):
         lambda: pp3d.EdgeFlipGeodesicSolver(np.asarray(mesh.vertices), np.asarray(mesh.faces)), 3)
     t_q, t_q_pp, path, pts = timed_pair(lambda: ours.path(s, t), lambda: theirs.find_geodesic_path(s, t), repeat)
     pp_len = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-    t0 = time.perf_counter()
-    fm_start = ours.path(s, t, start="fast_marching")
-    t_fm = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    glob = gd.geodesic_path(mesh, s, t, method="flip")
-    t_glob = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    corr = gd.geodesic_path(mesh, s, t, method="correction")
-    t_corr = time.perf_counter() - t0
+    t_fm, fm_start = clock(lambda: ours.path(s, t, start="fast_marching"))
+    t_glob, glob = clock(lambda: gd.geodesic_path(mesh, s, t, method="flip"))
+    t_corr, corr = clock(lambda: gd.geodesic_path(mesh, s, t, method="correction"))
     print(f"{name:20s} {mesh.n_faces:7d} F  flip build ours/pp3d {t_build / t_build_pp:.2f}, query ours/pp3d "
           f"{t_q / t_q_pp:.2f} ({t_q * 1e3:.1f} ms); len/exact ours {path.length / d[t]:.5f} pp3d {pp_len / d[t]:.5f}; "
           f"start=fast_marching {fm_start.length / d[t]:.5f} ({t_fm / t_q_pp:.1f}x pp3d query), "
@@ -59,10 +51,8 @@ def main():
         bench("torus(64, 32)", gd.examples.torus(64, 32), 3)
         return
     for path in mesh_paths(args.meshes):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
-        if not (mesh.is_manifold and mesh.is_consistently_oriented) or len(mesh.unreferenced_vertices):
+        mesh = load_quietly(path)
+        if not peers_accept(mesh):
             print(f"{path.name:20s} skipped: potpourri3d refuses it (non-manifold or unreferenced vertices)")
             continue
         bench(path.name, mesh, args.repeat)

@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 
 import geodesia as gd
-from _common import default_source, machine, mesh_paths
+from _common import default_source, load_quietly, machine, mesh_paths
 
 
 def bench(name, mesh, alphas):
@@ -48,9 +48,7 @@ def main():
         bench("icosphere(3)", gd.examples.icosphere(3), (0.01,))
         return
     for path in mesh_paths(args.meshes):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
+        mesh = load_quietly(path)
         if mesh.n_faces > 100_000 or not mesh.is_edge_manifold or len(mesh.unreferenced_vertices):
             continue
         bench(path.name, mesh, (0.0, 0.01, 0.05))

@@ -9,20 +9,12 @@ dask LocalCluster (1 vs 2 worker processes, peak memory per worker) against loop
 from __future__ import annotations
 
 import argparse
-import time
-import warnings
 
 import numpy as np
 
 import geodesia as gd
-from _common import MESHES, machine
+from _common import MESHES, clock, load_quietly, machine
 from bench_heat import clean
-
-
-def clock(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t0, out
 
 
 def main():
@@ -36,9 +28,7 @@ def main():
     if args.smoke:
         mesh, n = gd.examples.icosphere(3), 20
     else:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(MESHES / args.mesh)
+        mesh = load_quietly(MESHES / args.mesh)
         n = args.n
     v, f = clean(mesh)
     mesh = gd.TriangleMesh(v, f)

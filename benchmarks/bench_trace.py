@@ -11,13 +11,11 @@ how far the end points differ; the same for vertex starts (times only).
 from __future__ import annotations
 
 import argparse
-import time
-import warnings
 
 import numpy as np
 
 import geodesia as gd
-from _common import machine, mesh_paths, timed, timed_pair
+from _common import load_quietly, machine, mesh_paths, peers_accept, timed, timed_pair
 
 
 def bench(name, mesh, n):
@@ -66,10 +64,8 @@ def main():
         bench("icosphere(4)", gd.examples.icosphere(4), 20)
         return
     for path in mesh_paths(args.meshes):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            mesh = gd.load(path)
-        if not (mesh.is_manifold and mesh.is_consistently_oriented) or len(mesh.unreferenced_vertices):
+        mesh = load_quietly(path)
+        if not peers_accept(mesh):
             continue
         bench(path.name, mesh, args.n)
 
