@@ -3,15 +3,27 @@ Computers & Graphics 2005)."""
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
-from .. import _core
 from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import SurfacePoints
 from ..results import Path, ShortenedPath
+from .flip import signpost_core
 
 __all__ = ["correct_path"]
+
+
+# One unflipped triangulation per mesh serves every correct_path call (the mesh is immutable).
+_CORES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _cached_core(mesh: TriangleMesh, where: str):
+    if mesh not in _CORES:
+        _CORES[mesh] = signpost_core(mesh, where)
+    return _CORES[mesh]
 
 
 def correct_path(mesh: TriangleMesh, path: Path, *, angle_tolerance: float = 1e-9,
@@ -28,7 +40,8 @@ def correct_path(mesh: TriangleMesh, path: Path, *, angle_tolerance: float = 1e-
     the exact geodesic when the start lies near it. The mesh is never changed.
 
     Returns a `ShortenedPath` (``vertices``: the mesh vertices it still bends at; ``iterations``:
-    passes). Needs a manifold, consistently oriented mesh without zero-area faces.
+    passes). Needs a manifold, consistently oriented mesh without zero-area faces; the mesh's
+    triangulation is built on the first call and reused.
     """
     where = "correct_path"
     if not isinstance(mesh, TriangleMesh):
@@ -39,17 +52,12 @@ def correct_path(mesh: TriangleMesh, path: Path, *, angle_tolerance: float = 1e-
         raise InputError(f"{where}: the path needs at least two points")
     if not (np.isfinite(angle_tolerance) and 0 <= angle_tolerance < np.pi):
         raise InputError(f"{where}: angle_tolerance must be in [0, pi); got {angle_tolerance!r}")
-    mesh.require_manifold(where)
-    if not mesh.is_consistently_oriented:
-        raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
-    mesh.require_nondegenerate(where)
-    mesh.require_positive_edges(where)
+    core = _cached_core(mesh, where)
     sp = path.surface_points
     faces = np.ascontiguousarray(sp.faces, dtype=np.int32)
     if faces.min() < 0 or faces.max() >= mesh.n_faces:
         raise InputError(f"{where}: the path's faces are out of range for this mesh")
     try:
-        core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
         f, b, vertices, length, bend, passes = core.correct(
             faces, np.ascontiguousarray(sp.barycentric, dtype=np.float64), float(angle_tolerance), int(max_passes))
     except ValueError as exc:

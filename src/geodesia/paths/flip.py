@@ -18,6 +18,20 @@ from ..results import Path, ShortenedPath
 __all__ = ["FlipGeodesicSolver", "flip_geodesic", "edge_path_along", "EdgePathAlong"]
 
 
+def signpost_core(mesh: TriangleMesh, where: str) -> "_core.FlipCore":
+    """A fresh signpost intrinsic triangulation of ``mesh`` (the C++ state FlipOut flips and path
+    correction walks), after the checks both need: manifold, oriented, no zero-area faces or edges."""
+    mesh.require_manifold(where)
+    if not mesh.is_consistently_oriented:
+        raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
+    mesh.require_nondegenerate(where)
+    mesh.require_positive_edges(where)
+    try:
+        return _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
+    except ValueError as exc:  # e.g. a face whose lengths violate the triangle inequality in floating point
+        raise MeshError(f"{where}: {exc}") from None
+
+
 class FlipGeodesicSolver:
     """Geodesic paths, loops and networks by intrinsic edge flips (FlipOut).
 
@@ -43,11 +57,7 @@ class FlipGeodesicSolver:
         where = "FlipGeodesicSolver"
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
-        mesh.require_manifold(where)
-        if not mesh.is_consistently_oriented:
-            raise InputError(f"{where}: needs consistently oriented faces (edge {int(mesh.inconsistent_edges[0])} is not)")
-        mesh.require_nondegenerate(where)
-        mesh.require_positive_edges(where)
+        self._core = signpost_core(mesh, where)
         if not (np.isfinite(angle_tolerance) and 0 <= angle_tolerance < np.pi):
             raise InputError(f"{where}: angle_tolerance must be in [0, pi); got {angle_tolerance!r}")
         if int(max_iterations) < 0:
@@ -55,10 +65,6 @@ class FlipGeodesicSolver:
         self.mesh = mesh
         self.angle_tolerance = float(angle_tolerance)
         self.max_iterations = int(max_iterations)
-        try:
-            self._core = _core.FlipCore(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths, dtype=np.float64))
-        except ValueError as exc:  # e.g. a face whose lengths violate the triangle inequality in floating point
-            raise MeshError(f"{where}: {exc}") from None
         self._referenced = np.ones(mesh.n_vertices, bool)
         self._referenced[np.asarray(mesh.unreferenced_vertices, dtype=np.int64)] = False
 
