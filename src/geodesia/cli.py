@@ -312,6 +312,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_source_options(p: argparse.ArgumentParser) -> None:
+    """--source / --source-point, read by `_parse_sources`."""
+    p.add_argument("--source", "-s", action="append", metavar="SOURCE",
+                   help="a vertex V, a face point F:B0,B1,B2 or @file with one per line (repeatable)")
+    p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
+                   help="source inside a face, by barycentric coordinates (repeatable)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="geodesia", description="Geodesic distances, paths and their applications on triangle meshes.",
@@ -335,10 +343,7 @@ run "geodesia COMMAND --help" for each command's options.""")
 
     p = sub.add_parser("distance", help="distance field from sources")
     p.add_argument("mesh")
-    p.add_argument("--source", "-s", action="append", metavar="SOURCE",
-                   help="a vertex V, a face point F:B0,B1,B2 or @file with one per line (repeatable)")
-    p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
-                   help="source inside a face, by barycentric coordinates (repeatable)")
+    _add_source_options(p)
     p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
     p.add_argument("--max-distance", type=float, default=None)
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
@@ -347,10 +352,7 @@ run "geodesia COMMAND --help" for each command's options.""")
 
     p = sub.add_parser("view", help="an interactive offline HTML view: field, isolines, sources, paths")
     p.add_argument("mesh")
-    p.add_argument("--source", "-s", action="append", metavar="SOURCE",
-                   help="a vertex V, a face point F:B0,B1,B2 or @file with one per line (repeatable)")
-    p.add_argument("--source-point", action="append", nargs=4, metavar=("FACE", "B0", "B1", "B2"),
-                   help="source inside a face, by barycentric coordinates (repeatable)")
+    _add_source_options(p)
     p.add_argument("--method", "-m", default="heat", choices=sorted(SOLVERS), help="distance method for the field")
     p.add_argument("--path", nargs=2, type=int, metavar=("FROM", "TO"), help="draw a geodesic path too")
     p.add_argument("--path-method", default="exact", choices=sorted(PATH_METHODS))
