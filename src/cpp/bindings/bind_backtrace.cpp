@@ -11,12 +11,11 @@
 #include "numpy_util.h"
 
 namespace nb = nanobind;
+using geodesia::bindings::Array;
 using geodesia::index_t;
 using geodesia::TracePoint;
 using geodesia::bindings::to_numpy;
 
-template <class T, int D>
-using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
 
 void bind_backtrace(nb::module_& m) {
   m.def(

@@ -14,6 +14,7 @@
 #include "numpy_util.h"
 
 namespace nb = nanobind;
+using geodesia::bindings::Array;
 using geodesia::index_t;
 using geodesia::bindings::to_numpy;
 
@@ -44,7 +45,7 @@ void bind_flip(nb::module_& m) {
       .def(
           "__init__",
           [](FlipCore* self, const geodesia::MeshConnectivity& mesh,
-             nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu> lengths) {
+             Array<double, 1> lengths) {
             new (self) FlipCore();
             const double* data = lengths.data();
             const auto n = static_cast<std::int64_t>(lengths.shape(0));
@@ -102,8 +103,8 @@ void bind_flip(nb::module_& m) {
           "length, traced).")
       .def(
           "correct",
-          [](FlipCore& self, nb::ndarray<const index_t, nb::ndim<1>, nb::c_contig, nb::device::cpu> faces,
-             nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> bary, double angle_tolerance,
+          [](FlipCore& self, Array<index_t, 1> faces,
+             Array<double, 2> bary, double angle_tolerance,
              std::int64_t max_passes) {
             const std::size_t k = faces.shape(0);
             if (bary.shape(0) != k || bary.shape(1) != 3) throw std::invalid_argument("faces (k,) and bary (k, 3) disagree");

@@ -11,7 +11,7 @@
 namespace nb = nanobind;
 
 template <int D>
-using Array = nb::ndarray<const double, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
+using Array = geodesia::bindings::Array<double, D>;  // every array here holds doubles
 using Faces = nb::ndarray<const std::int64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 
 void bind_heat(nb::module_& m) {

@@ -11,15 +11,15 @@
 #include "numpy_util.h"
 
 namespace nb = nanobind;
+using geodesia::bindings::Array;
 using geodesia::IntrinsicTriangulation;
 using geodesia::bindings::to_numpy;
 
-using Lengths = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 void bind_intrinsic(nb::module_& m) {
   m.def(
       "intrinsic_delaunay",
-      [](const geodesia::MeshConnectivity& mesh, Lengths edge_lengths, bool tufted, double mollify_delta,
+      [](const geodesia::MeshConnectivity& mesh, Array<double, 1> edge_lengths, bool tufted, double mollify_delta,
          double tolerance, std::int64_t max_flips) {
         if (!std::isfinite(tolerance) || tolerance < 0) throw std::invalid_argument("tolerance must be >= 0");
         const double* data = edge_lengths.data();

@@ -11,10 +11,9 @@
 #include "trace_geodesic.h"
 
 namespace nb = nanobind;
+using geodesia::bindings::Array;
 using geodesia::bindings::to_numpy;
 
-template <class T, int D>
-using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
 
 namespace {
 

@@ -11,11 +11,10 @@
 #include "virtual_source.h"
 
 namespace nb = nanobind;
+using geodesia::bindings::Array;
 using geodesia::index_t;
 using geodesia::bindings::to_numpy;
 
-template <class T, int D>
-using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
 
 void bind_virtual_source(nb::module_& m) {
   nb::class_<geodesia::VirtualSourceMesh>(m, "VirtualSourceMesh")

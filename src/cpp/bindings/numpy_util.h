@@ -11,6 +11,10 @@ namespace geodesia::bindings {
 
 namespace nb = nanobind;
 
+// A read-only, C-contiguous CPU array argument of D dimensions.
+template <class T, int D>
+using Array = nb::ndarray<const T, nb::ndim<D>, nb::c_contig, nb::device::cpu>;
+
 // A fresh numpy array that owns the vector's buffer (no copy).
 template <class T>
 nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& values, std::initializer_list<std::size_t> shape) {
