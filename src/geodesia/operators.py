@@ -201,6 +201,15 @@ def laplacian(mesh: TriangleMesh, kind: str = "intrinsic_delaunay") -> tuple[sp.
             mass_matrix(tri.faces, tri.lengths, tri.n_vertices, weight=tri.weight))
 
 
+def referenced_numbering(mesh: TriangleMesh, faces: np.ndarray):
+    """(active, index, faces renumbered): operators on referenced vertices only (unreferenced ones
+    would make the matrices singular); ``index`` maps a vertex to its row, -1 if unreferenced."""
+    active = np.flatnonzero(np.asarray(mesh.vertex_components) >= 0)
+    index = np.full(mesh.n_vertices, -1, dtype=np.int64)
+    index[active] = np.arange(len(active))
+    return active, index, index[faces]
+
+
 def _triangulation(mesh: TriangleMesh, kind: str) -> Triangulation:
     mesh.require_positive_edges("laplacian")
     if kind == "cotan":

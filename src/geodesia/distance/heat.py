@@ -105,12 +105,7 @@ class HeatSolver:
         self.triangulation = operators._triangulation(mesh, laplacian)
         tri = self.triangulation
 
-        # Work on referenced vertices only: unreferenced ones would make the matrices singular.
-        self._active = np.flatnonzero(np.asarray(mesh.vertex_components) >= 0)
-        index = np.full(mesh.n_vertices, -1, dtype=np.int64)
-        index[self._active] = np.arange(len(self._active))
-        self._index = index
-        faces = index[tri.faces]
+        self._active, self._index, faces = operators.referenced_numbering(mesh, tri.faces)
         n = len(self._active)
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
         M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)

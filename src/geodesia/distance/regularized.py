@@ -84,11 +84,7 @@ class RegularizedSolver:
         self.max_iterations, self.abs_tol, self.rel_tol = int(max_iterations), float(abs_tol), float(rel_tol)
         self.warm_start = bool(warm_start)
         tri = operators._triangulation(mesh, laplacian)
-        self._active = np.flatnonzero(np.asarray(mesh.vertex_components) >= 0)
-        index = np.full(mesh.n_vertices, -1, dtype=np.int64)
-        index[self._active] = np.arange(len(self._active))
-        self._index = index
-        faces = index[tri.faces]
+        self._active, self._index, faces = operators.referenced_numbering(mesh, tri.faces)
         n = len(self._active)
         self._G = operators.gradient(faces, tri.lengths, n)                  # (2F, n) per-face frames
         self._area = np.repeat(tri.weight * operators.face_areas(tri.lengths), 2)  # per gradient row
