@@ -347,6 +347,51 @@ std::vector<index_t> shortest_edge_path(const SignpostTriangulation& tri, index_
   return path;
 }
 
+namespace {
+
+// Rolls a checkpointed triangulation back when the query ends, however it ends.
+struct RollbackGuard {
+  SignpostTriangulation& tri;
+  explicit RollbackGuard(SignpostTriangulation& t) : tri(t) { tri.checkpoint(); }
+  ~RollbackGuard() { tri.rollback(); }
+};
+
+// Halfedges through the vertices in order: each leg is the shared edge (unless `dijkstra`) or a
+// shortest edge path.
+std::vector<index_t> edge_path_through(const SignpostTriangulation& tri, const std::vector<index_t>& vs,
+                                       bool closed, bool dijkstra) {
+  std::vector<index_t> hs;
+  const std::size_t legs = closed ? vs.size() : vs.size() - 1;
+  for (std::size_t k = 0; k < legs; ++k) {
+    const index_t a = vs[k], b = vs[(k + 1) % vs.size()];
+    if (a == b) continue;
+    const index_t direct = dijkstra ? -1 : tri.find_halfedge(a, b);
+    std::vector<index_t> leg = direct >= 0 ? std::vector<index_t>{direct} : shortest_edge_path(tri, a, b);
+    GEODESIA_REQUIRE(!leg.empty(), "vertex " << b << " cannot be reached from vertex " << a);
+    hs.insert(hs.end(), leg.begin(), leg.end());
+  }
+  return hs;
+}
+
+// Path p of the network traced onto the input surface, with its length, bend and vertices.
+FlipPathResult traced(const SignpostTriangulation& tri, const FlipNetwork& net, int p) {
+  FlipPathResult r;
+  const std::vector<index_t> hs = net.halfedges(p);
+  r.length = hs.empty() ? 0 : net.length(p);
+  r.max_bend = net.max_bend(p);
+  for (std::size_t k = 0; k < hs.size(); ++k) {
+    bool reached = true;
+    std::vector<InputPoint> pts = tri.trace_to_input(hs[k], &reached);
+    r.traced = r.traced && reached;
+    r.polyline.insert(r.polyline.end(), pts.begin() + (k == 0 ? 0 : 1), pts.end());
+    r.vertices.push_back(tri.origin(hs[k]));
+  }
+  if (!hs.empty()) r.vertices.push_back(tri.dest(hs.back()));
+  return r;
+}
+
+}  // namespace
+
 FlipQueryResult flip_geodesics(SignpostTriangulation& tri, const std::vector<std::vector<index_t>>& sequences,
                                const std::vector<char>& closed, const std::vector<index_t>& marked, bool dijkstra,
                                const FlipOptions& options, const std::vector<signed char>& keep_side) {
@@ -362,51 +407,21 @@ FlipQueryResult flip_geodesics(SignpostTriangulation& tri, const std::vector<std
       GEODESIA_REQUIRE(v >= 0 && v < n, "vertex " << v << " is out of range [0, " << n << ")");
       GEODESIA_REQUIRE(tri.vertex_halfedge(v) >= 0, "vertex " << v << " is on no face");
     }
-    std::vector<index_t> hs;
-    const std::size_t legs = closed[p] ? vs.size() : vs.size() - 1;
-    for (std::size_t k = 0; k < legs; ++k) {
-      const index_t a = vs[k], b = vs[(k + 1) % vs.size()];
-      if (a == b) continue;
-      const index_t direct = dijkstra ? -1 : tri.find_halfedge(a, b);
-      std::vector<index_t> leg = direct >= 0 ? std::vector<index_t>{direct} : shortest_edge_path(tri, a, b);
-      GEODESIA_REQUIRE(!leg.empty(), "vertex " << b << " cannot be reached from vertex " << a);
-      hs.insert(hs.end(), leg.begin(), leg.end());
-    }
+    std::vector<index_t> hs = edge_path_through(tri, vs, closed[p], dijkstra);
     GEODESIA_REQUIRE(!hs.empty(), "path " << p << " has no edge (all its vertices are equal)");
     edge_paths.push_back(std::move(hs));
   }
   for (index_t v : marked) GEODESIA_REQUIRE(v >= 0 && v < n, "marked vertex " << v << " is out of range");
   GEODESIA_REQUIRE(keep_side.empty() || keep_side.size() == std::size_t(n), "keep_side needs one entry per vertex");
-  tri.checkpoint();
+  const RollbackGuard guard(tri);
   FlipQueryResult result;
-  try {
-    FlipNetwork net(tri);
-    for (std::size_t p = 0; p < edge_paths.size(); ++p) net.add_path(edge_paths[p], closed[p]);
-    for (index_t v : marked) net.mark(v);
-    for (std::size_t v = 0; v < keep_side.size(); ++v)
-      if (keep_side[v]) net.keep_side(static_cast<index_t>(v), keep_side[v]);
-    result.report = net.shorten(options);
-    for (int p = 0; p < net.n_paths(); ++p) {
-      FlipPathResult r;
-      const std::vector<index_t> hs = net.halfedges(p);
-      r.length = net.length(p);
-      r.max_bend = net.max_bend(p);
-      for (std::size_t k = 0; k < hs.size(); ++k) {
-        bool reached = true;
-        std::vector<InputPoint> pts = tri.trace_to_input(hs[k], &reached);
-        r.traced = r.traced && reached;
-        r.polyline.insert(r.polyline.end(), pts.begin() + (k == 0 ? 0 : 1), pts.end());
-        r.vertices.push_back(tri.origin(hs[k]));
-      }
-      if (!hs.empty()) r.vertices.push_back(tri.dest(hs.back()));
-      if (hs.empty()) r.length = 0;
-      result.paths.push_back(std::move(r));
-    }
-  } catch (...) {
-    tri.rollback();
-    throw;
-  }
-  tri.rollback();
+  FlipNetwork net(tri);
+  for (std::size_t p = 0; p < edge_paths.size(); ++p) net.add_path(edge_paths[p], closed[p]);
+  for (index_t v : marked) net.mark(v);
+  for (std::size_t v = 0; v < keep_side.size(); ++v)
+    if (keep_side[v]) net.keep_side(static_cast<index_t>(v), keep_side[v]);
+  result.report = net.shorten(options);
+  for (int p = 0; p < net.n_paths(); ++p) result.paths.push_back(traced(tri, net, p));
   return result;
 }
 
@@ -522,38 +537,20 @@ std::vector<index_t> FlipNetwork::bezier(int rounds, const FlipOptions& o) {
 FlipPathResult flip_bezier(SignpostTriangulation& tri, const std::vector<index_t>& control, int rounds,
                            const FlipOptions& options) {
   GEODESIA_REQUIRE(control.size() >= 2, "a Bézier curve needs at least two control vertices");
-  std::vector<index_t> hs;
-  for (std::size_t k = 0; k + 1 < control.size(); ++k) {
-    const index_t a = control[k], b = control[k + 1];
-    GEODESIA_REQUIRE(a >= 0 && a < tri.n_vertices() && b >= 0 && b < tri.n_vertices(), "vertex out of range");
-    GEODESIA_REQUIRE(a != b, "consecutive control vertices must differ");
-    const std::vector<index_t> leg = shortest_edge_path(tri, a, b);
-    GEODESIA_REQUIRE(!leg.empty(), "vertex " << b << " cannot be reached from vertex " << a);
-    hs.insert(hs.end(), leg.begin(), leg.end());
+  for (std::size_t k = 0; k < control.size(); ++k) {
+    GEODESIA_REQUIRE(control[k] >= 0 && control[k] < tri.n_vertices(), "vertex " << control[k] << " is out of range");
+    GEODESIA_REQUIRE(k == 0 || control[k] != control[k - 1], "consecutive control vertices must differ");
   }
-  tri.checkpoint();
-  FlipPathResult r;
-  try {
-    FlipNetwork net(tri);
-    net.add_path(hs, false);
-    for (index_t v : control) net.mark(v);
-    r.vertices = net.bezier(rounds, options);
-    const std::vector<index_t> path = net.halfedges(0);
-    r.length = net.length(0);
-    r.max_bend = net.max_bend(0);
-    for (std::size_t k = 0; k < path.size(); ++k) {
-      bool reached = true;
-      std::vector<InputPoint> pts = tri.trace_to_input(path[k], &reached);
-      r.traced = r.traced && reached;
-      r.polyline.insert(r.polyline.end(), pts.begin() + (k == 0 ? 0 : 1), pts.end());
-    }
-    // On-curve vertices as input points too (inserted ones have no input index).
-    for (index_t v : r.vertices) r.curve_points.push_back(tri.input_vertex(v));
-  } catch (...) {
-    tri.rollback();
-    throw;
-  }
-  tri.rollback();
+  const std::vector<index_t> hs = edge_path_through(tri, control, false, true);
+  const RollbackGuard guard(tri);
+  FlipNetwork net(tri);
+  net.add_path(hs, false);
+  for (index_t v : control) net.mark(v);
+  const std::vector<index_t> on_curve = net.bezier(rounds, options);
+  FlipPathResult r = traced(tri, net, 0);
+  r.vertices = on_curve;
+  // On-curve vertices as input points too (inserted ones have no input index).
+  for (index_t v : on_curve) r.curve_points.push_back(tri.input_vertex(v));
   return r;
 }
 
