@@ -65,6 +65,7 @@ class FlipGeodesicSolver:
         self.mesh = mesh
         self.angle_tolerance = float(angle_tolerance)
         self.max_iterations = int(max_iterations)
+        self._helpers: dict = {}
         self._referenced = np.ones(mesh.n_vertices, bool)
         self._referenced[np.asarray(mesh.unreferenced_vertices, dtype=np.int64)] = False
 
@@ -85,16 +86,14 @@ class FlipGeodesicSolver:
             raise InputError(f"path: the endpoints are the same vertex {v0}")
         if start == "dijkstra":
             return self._run([[v0, v1]], [False])[0]
-        from ..distance.exact import ExactSolver
-        from ..distance.fast_marching import FastMarchingSolver
         from .backtrace import backtrace_path
 
         if start == "exact":
-            exact = ExactSolver(self.mesh)
+            exact = self._helper("exact")
             exact.distance(v0, targets=v1)
             along = edge_path_along(self.mesh, exact.path_to(v1))
             return self.shorten(along.vertices, keep_left=along.left, keep_right=along.right)
-        field = FastMarchingSolver(self.mesh).distance(v0, targets=v1)
+        field = self._helper("fast_marching").distance(v0, targets=v1)
         along = edge_path_along(self.mesh, backtrace_path(self.mesh, field, v1, v0))
         return min(self.shorten(along.vertices), self._run([[v0, v1]], [False])[0], key=lambda p: p.length)
 
@@ -163,6 +162,14 @@ class FlipGeodesicSolver:
         return path, SurfacePoints(cf, cb)
 
     # ------------------------------------------------------------------ plumbing
+    def _helper(self, method: str):
+        """The distance solver a start path comes from, built on first use and kept."""
+        if method not in self._helpers:
+            from ..distance import SOLVERS
+
+            self._helpers[method] = SOLVERS[method](self.mesh)
+        return self._helpers[method]
+
     def _vertices(self, vertices: Any, where: str, minimum: int) -> list[int]:
         arr = np.asarray(vertices)
         if arr.ndim != 1 or arr.dtype.kind not in "iu" and not (arr.size == 0):
