@@ -3,6 +3,7 @@ Flipping Edges"."""
 
 from __future__ import annotations
 
+import threading
 import warnings
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -66,6 +67,7 @@ class FlipGeodesicSolver:
         self.angle_tolerance = float(angle_tolerance)
         self.max_iterations = int(max_iterations)
         self._helpers: dict = {}
+        self._exact_lock = threading.Lock()
         self._referenced = np.ones(mesh.n_vertices, bool)
         self._referenced[np.asarray(mesh.unreferenced_vertices, dtype=np.int64)] = False
 
@@ -90,8 +92,9 @@ class FlipGeodesicSolver:
 
         if start == "exact":
             exact = self._helper("exact")
-            exact.distance(v0, targets=v1)
-            along = edge_path_along(self.mesh, exact.path_to(v1))
+            with self._exact_lock:  # distance and path_to share the solver's last-query state
+                exact.distance(v0, targets=v1)
+                along = edge_path_along(self.mesh, exact.path_to(v1))
             return self.shorten(along.vertices, keep_left=along.left, keep_right=along.right)
         field = self._helper("fast_marching").distance(v0, targets=v1)
         along = edge_path_along(self.mesh, backtrace_path(self.mesh, field, v1, v0))
