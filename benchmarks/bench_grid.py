@@ -1,4 +1,5 @@
-"""Grid Fast Marching: geodesia vs scikit-fmm in the same run (2D 1024², 3D 128³).
+"""Grid Fast Marching: geodesia vs scikit-fmm in the same run (2D 1024², 3D 128³), and the
+Riemannian (anisotropic) scheme vs our isotropic one (scikit-fmm has no metrics).
 
 Point source at the centre: scikit-fmm needs a level set, so it gets phi = |x − p| − r (a small
 disc of radius r = 2 cells, the usual workaround for its missing point sources) and we give it the
@@ -18,7 +19,7 @@ import numpy as np
 import scipy.ndimage as ndi
 
 import geodesia as gd
-from _common import machine, timed_pair
+from _common import clock, machine, timed_pair
 
 
 def euclid(shape, seed):
@@ -67,6 +68,34 @@ def bench_travel_time(shape, order, repeat):
           f"mean relative error vs refined: ours {rel(ours):.1e}, scikit-fmm {rel(theirs_full):.1e}")
 
 
+def pulled_back_metric(shape, a=0.6):
+    """H = JᵀJ for φ(x) = (x0, x1 + a sin x0[, x2 + a sin x1]) on [0, 8]^d: exact distance |φ(x) − φ(s)|."""
+    d = len(shape)
+    h = 8.0 / (shape[0] - 1)
+    X = np.stack(np.mgrid[tuple(slice(0, n) for n in shape)], -1) * h
+    J = np.broadcast_to(np.eye(d), shape + (d, d)).copy()
+    J[..., 1, 0] = a * np.cos(X[..., 0])
+    phi = X.copy()
+    phi[..., 1] += a * np.sin(X[..., 0])
+    if d == 3:
+        J[..., 2, 1] = a * np.cos(X[..., 1])
+        phi[..., 2] += a * np.sin(X[..., 1])
+    return h, np.einsum("...ki,...kj->...ij", J, J), phi
+
+
+def bench_anisotropic(shape, repeat):
+    h, H, phi = pulled_back_metric(shape)
+    seed = tuple((n - 1) / 2 for n in shape)
+    truth = np.linalg.norm(phi - phi[tuple(int(s) for s in seed)], axis=-1)
+    t_iso, t_var, _, U = timed_pair(lambda: gd.grid.distance([seed], shape, spacing=h, order=1),
+                                    lambda: gd.grid.distance([seed], shape, spacing=h, metric=H), repeat)
+    t_const, _ = min(clock(lambda: gd.grid.distance([seed], shape, spacing=h, metric=H[(0,) * len(shape)]))
+                     for _ in range(repeat))
+    err = float(np.abs(U - truth).mean() / truth.max())
+    print(f"anisotropic {'x'.join(map(str, shape)):>8s}: varying H(x) {t_var / t_iso:.2f}x, constant H "
+          f"{t_const / t_iso:.2f}x our isotropic order-1 time; mean error (varying, vs exact) {err:.1e} of the max")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3)
@@ -78,6 +107,8 @@ def main():
         for order in (1, 2):
             bench_distance(shape, order, 1 if args.smoke else args.repeat)
         bench_travel_time(shape, 2, 1 if args.smoke else args.repeat)
+    for shape in [(129, 129)] if args.smoke else [(512, 512), (96, 96, 96)]:
+        bench_anisotropic(shape, 1 if args.smoke else args.repeat)
 
 
 if __name__ == "__main__":

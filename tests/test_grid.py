@@ -155,7 +155,7 @@ def test_selling_decomposition_and_constant_metric(H):
 
     H = np.array(H)
     D = np.linalg.inv(H)
-    w, e = _core.selling_2d(D[0, 0], D[0, 1], D[1, 1])
+    w, e = _core.selling(D)
     assert np.all(w >= -1e-14)
     np.testing.assert_allclose(sum(wi * np.outer(ei, ei) for wi, ei in zip(w, e)), D, rtol=1e-12, atol=1e-14)
     n, s = 121, (60.3, 60.2)
@@ -187,8 +187,10 @@ def test_varying_metric_and_errors():
     assert np.all(np.isfinite(U)) and U[32, 63] > U[63, 32]  # moving along axis 1 costs more
     with pytest.raises(gd.InputError, match="positive definite"):
         gd.grid.distance([(1.0, 1.0)], (8, 8), metric=[[1.0, 2.0], [2.0, 1.0]])
-    with pytest.raises(gd.InputError, match="2D"):
-        gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.eye(3))
+    with pytest.raises(gd.InputError, match="metric must have shape"):
+        gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.eye(2))
+    with pytest.raises(gd.InputError, match="positive definite"):
+        gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(gd.InputError, match="not both"):
         gd.grid.distance([(1.0, 1.0)], (8, 8), metric=np.eye(2), cost=np.ones((8, 8)))
 

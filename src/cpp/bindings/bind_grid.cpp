@@ -62,23 +62,33 @@ void bind_grid(nb::module_& m) {
       [](Array<std::int64_t, 1> shape, Array<double, 1> spacing, Array<double, 2> seeds, Array<std::int32_t, 1> labels,
          Array<double, 1> metric, Array<std::uint8_t, 1> mask, double seed_radius, double max_distance,
          Array<std::int64_t, 1> targets) {
-        if (shape.shape(0) != 2 || spacing.shape(0) != 2) throw std::invalid_argument("anisotropic marching is 2D");
-        if (seeds.shape(0) != labels.shape(0) || (seeds.shape(0) && seeds.shape(1) != 2))
-          throw std::invalid_argument("seeds must be (k, 2) with k labels");
+        const std::size_t dim = shape.shape(0);
+        if ((dim != 2 && dim != 3) || spacing.shape(0) != dim) throw std::invalid_argument("anisotropic marching is 2D or 3D");
+        if (seeds.shape(0) != labels.shape(0) || (seeds.shape(0) && seeds.shape(1) != dim))
+          throw std::invalid_argument("seeds must be (k, d) with k labels");
         if (std::isnan(max_distance) || !(seed_radius >= 0 && seed_radius <= 10)) throw std::invalid_argument("bad options");
         geodesia::AnisotropicGridOptions o;
-        o.shape[0] = shape(0), o.shape[1] = shape(1), o.spacing[0] = spacing(0), o.spacing[1] = spacing(1);
-        if (o.shape[0] < 1 || o.shape[1] < 1) throw std::invalid_argument("grid shape is invalid");
-        const std::int64_t n = o.shape[0] * o.shape[1];
-        if (metric.shape(0) == 4) o.constant_metric = true;
-        else if (static_cast<std::int64_t>(metric.shape(0)) != 4 * n) throw std::invalid_argument("metric must be (2, 2) or one (2, 2) per node");
+        o.dim = static_cast<int>(dim);
+        std::int64_t n = 1;
+        for (std::size_t a = 0; a < dim; ++a) {
+          o.shape[a] = shape(a), o.spacing[a] = spacing(a);
+          if (o.shape[a] < 1 || o.shape[a] >= (std::int64_t(1) << 31)) throw std::invalid_argument("grid shape is invalid");
+          n *= o.shape[a];
+          if (n >= (std::int64_t(1) << 31)) throw std::invalid_argument("grid shape is invalid");
+        }
+        const std::int64_t dd = static_cast<std::int64_t>(dim * dim);
+        if (static_cast<std::int64_t>(metric.shape(0)) == dd) o.constant_metric = true;
+        else if (static_cast<std::int64_t>(metric.shape(0)) != dd * n) throw std::invalid_argument("metric must be (d, d) or one (d, d) per node");
         o.metric = metric.data();
         if (mask.shape(0) != 0 && static_cast<std::int64_t>(mask.shape(0)) != n) throw std::invalid_argument("mask must have one value per node");
         o.mask = mask.shape(0) ? mask.data() : nullptr;
         o.seed_radius = seed_radius, o.max_distance = max_distance;
         o.targets.assign(targets.data(), targets.data() + targets.shape(0));
         std::vector<geodesia::GridSeedPoint> ss(seeds.shape(0));
-        for (std::size_t i = 0; i < ss.size(); ++i) ss[i] = {{seeds(i, 0), seeds(i, 1)}, labels(i)};
+        for (std::size_t i = 0; i < ss.size(); ++i) {
+          ss[i] = {{0, 0, 0}, labels(i)};
+          for (std::size_t a = 0; a < dim; ++a) ss[i].position[a] = seeds(i, a);
+        }
         geodesia::AnisotropicGridResult r;
         {
           nb::gil_scoped_release release;
@@ -88,12 +98,18 @@ void bind_grid(nb::module_& m) {
       },
       nb::arg("shape"), nb::arg("spacing"), nb::arg("seeds"), nb::arg("labels"), nb::arg("metric"), nb::arg("mask"),
       nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"));
-  m.def("selling_2d", [](double d00, double d01, double d11) {
-    double rho[3];
-    int e[3][2];
-    geodesia::selling_2d(d00, d01, d11, rho, e);
-    std::vector<double> w(rho, rho + 3);
-    std::vector<std::int64_t> off{e[0][0], e[0][1], e[1][0], e[1][1], e[2][0], e[2][1]};
-    return std::make_tuple(to_numpy(std::move(w)), to_numpy(std::move(off), {3, 2}));
-  });
+  m.def("selling", [](Array<double, 2> D) {
+    const std::size_t dim = D.shape(0);
+    if ((dim != 2 && dim != 3) || D.shape(1) != dim) throw std::invalid_argument("D must be 2×2 or 3×3");
+    double flat[9], rho[6];
+    int e[6][3];
+    for (std::size_t i = 0; i < dim; ++i)
+      for (std::size_t j = 0; j < dim; ++j) flat[dim * i + j] = D(i, j);
+    const int k = geodesia::selling(static_cast<int>(dim), flat, rho, e);
+    std::vector<double> w(rho, rho + k);
+    std::vector<std::int64_t> off;
+    for (int t = 0; t < k; ++t)
+      for (std::size_t a = 0; a < dim; ++a) off.push_back(e[t][a]);
+    return std::make_tuple(to_numpy(std::move(w)), to_numpy(std::move(off), {static_cast<std::size_t>(k), dim}));
+  }, nb::arg("D"));
 }

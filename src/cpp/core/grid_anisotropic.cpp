@@ -1,6 +1,7 @@
 #include "grid_anisotropic.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -12,129 +13,276 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-inline double form(double d00, double d01, double d11, const int a[2], const int b[2]) {
-  return d00 * a[0] * b[0] + d01 * (a[0] * b[1] + a[1] * b[0]) + d11 * a[1] * b[1];
+// ⟨a, D b⟩ for integer vectors and a row-major dim × dim matrix.
+inline double form(int dim, const double* D, const int* a, const int* b) {
+  double s = 0;
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) s += D[dim * i + j] * a[i] * b[j];
+  return s;
+}
+
+bool is_spd(int dim, const double* D) {
+  for (int i = 0; i < dim * dim; ++i)
+    if (!std::isfinite(D[i])) return false;
+  if (dim == 2) return D[0] > 0 && D[0] * D[3] - D[1] * D[2] > 0;
+  const double m2 = D[0] * D[4] - D[1] * D[3];
+  const double det = D[0] * (D[4] * D[8] - D[5] * D[7]) - D[1] * (D[3] * D[8] - D[5] * D[6]) +
+                     D[2] * (D[3] * D[7] - D[4] * D[6]);
+  return D[0] > 0 && m2 > 0 && det > 0;
+}
+
+// H⁻¹ of a symmetric dim × dim matrix (row-major), by cofactors.
+void invert(int dim, const double* H, double* out) {
+  if (dim == 2) {
+    const double det = H[0] * H[3] - H[1] * H[2];
+    out[0] = H[3] / det, out[1] = -H[1] / det, out[2] = -H[2] / det, out[3] = H[0] / det;
+    return;
+  }
+  const double c00 = H[4] * H[8] - H[5] * H[7], c01 = H[5] * H[6] - H[3] * H[8], c02 = H[3] * H[7] - H[4] * H[6];
+  const double det = H[0] * c00 + H[1] * c01 + H[2] * c02;
+  out[0] = c00 / det, out[3] = c01 / det, out[6] = c02 / det;
+  out[1] = (H[2] * H[7] - H[1] * H[8]) / det, out[4] = (H[0] * H[8] - H[2] * H[6]) / det,
+  out[7] = (H[1] * H[6] - H[0] * H[7]) / det;
+  out[2] = (H[1] * H[5] - H[2] * H[4]) / det, out[5] = (H[2] * H[3] - H[0] * H[5]) / det,
+  out[8] = (H[0] * H[4] - H[1] * H[3]) / det;
 }
 
 }  // namespace
 
-void selling_2d(double d00, double d01, double d11, double rho[3], int e[3][2]) {
-  GEODESIA_REQUIRE(std::isfinite(d00) && std::isfinite(d01) && std::isfinite(d11) && d00 > 0 && d11 > 0 &&
-                       d00 * d11 - d01 * d01 > 0,
-                   "metric tensor is not symmetric positive definite");
-  int b[3][2] = {{1, 0}, {0, 1}, {-1, -1}};
-  // Superbase reduction: flip any acute pair until all three pairs are obtuse (D-angles ≥ 90°).
-  for (int iter = 0; iter < 10000; ++iter) {
-    bool changed = false;
-    for (int i = 0; i < 3 && !changed; ++i)
-      for (int j = i + 1; j < 3 && !changed; ++j)
-        if (form(d00, d01, d11, b[i], b[j]) > 0) {
-          const int k = 3 - i - j;
-          const int bi[2] = {b[i][0], b[i][1]}, bj[2] = {b[j][0], b[j][1]};
-          b[i][0] = -bi[0], b[i][1] = -bi[1];
-          b[k][0] = bi[0] - bj[0], b[k][1] = bi[1] - bj[1];
-          changed = true;
-        }
-    if (!changed) {
-      for (int k = 0; k < 3; ++k) {
-        const int i = (k + 1) % 3, j = (k + 2) % 3;
-        rho[k] = -form(d00, d01, d11, b[i], b[j]);
-        e[k][0] = -b[k][1], e[k][1] = b[k][0];  // b_k turned by 90°
-      }
-      return;
-    }
+int selling(int dim, const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
+  GEODESIA_REQUIRE(is_spd(dim, D), "metric tensor is not symmetric positive definite");
+  // An obtuse superbase: dim + 1 integer vectors summing to zero with ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j,
+  // reached from the canonical one by Selling's flips (each strictly lowers Σ‖b_i‖²_D).
+  const int m = dim + 1;
+  int b[4][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0, 0, 0}};
+  if (dim == 3) b[2][2] = 1;
+  for (int a = 0; a < dim; ++a) b[dim][a] = -1;
+  for (int iter = 0;; ++iter) {
+    GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
+    int fi = -1, fj = -1;
+    for (int i = 0; i < m && fi < 0; ++i)
+      for (int j = i + 1; j < m; ++j)
+        if (form(dim, D, b[i], b[j]) > 0) { fi = i, fj = j; break; }
+    if (fi < 0) break;
+    // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
+    // so the vectors still sum to zero.
+    const int bi[3] = {b[fi][0], b[fi][1], b[fi][2]};
+    const int gain = dim == 2 ? 2 : 1;
+    for (int a = 0; a < 3; ++a) b[fi][a] = -bi[a];
+    for (int k = 0; k < m; ++k)
+      if (k != fi && k != fj)
+        for (int a = 0; a < 3; ++a) b[k][a] += gain * bi[a];
+    for (int k = 0; k < m; ++k)
+      for (int a = 0; a < dim; ++a)
+        GEODESIA_REQUIRE(std::abs(b[k][a]) < (1 << 20), "Selling's reduction diverged (metric too anisotropic)");
   }
-  GEODESIA_REQUIRE(false, "Selling's reduction did not converge (metric too anisotropic)");
+  if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      rho[k] = -form(2, D, b[i], b[j]);
+      e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
+    }
+    return 3;
+  }
+  int t = 0;  // ρ_ij = −⟨b_i, D b_j⟩ with e_ij = b_k × b_l ({i, j, k, l} = {0, 1, 2, 3})
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j, ++t) {
+      int kl[2], c = 0;
+      for (int q = 0; q < 4; ++q)
+        if (q != i && q != j) kl[c++] = q;
+      const int* u = b[kl[0]];
+      const int* v = b[kl[1]];
+      rho[t] = -form(3, D, b[i], b[j]);
+      e[t][0] = u[1] * v[2] - u[2] * v[1], e[t][1] = u[2] * v[0] - u[0] * v[2], e[t][2] = u[0] * v[1] - u[1] * v[0];
+    }
+  return 6;
 }
 
 AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
                                                      const AnisotropicGridOptions& o) {
-  const std::int64_t n0 = o.shape[0], n1 = o.shape[1];
-  GEODESIA_REQUIRE(n0 >= 1 && n1 >= 1 && n0 * n1 < (std::int64_t(1) << 31), "grid shape is invalid");
-  GEODESIA_REQUIRE(o.spacing[0] > 0 && o.spacing[1] > 0, "grid spacing must be > 0");
+  const int dim = o.dim;
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "anisotropic marching is 2D or 3D");
+  std::int64_t n = 1;
+  for (int a = 0; a < dim; ++a) {
+    GEODESIA_REQUIRE(o.shape[a] >= 1 && o.shape[a] < (std::int64_t(1) << 31), "grid shape is invalid");
+    GEODESIA_REQUIRE(o.spacing[a] > 0 && std::isfinite(o.spacing[a]), "grid spacing must be > 0");
+    n *= o.shape[a];
+    GEODESIA_REQUIRE(n < (std::int64_t(1) << 31), "grid shape is invalid");
+  }
   GEODESIA_REQUIRE(o.metric != nullptr, "a metric is required");
-  const std::int64_t n = n0 * n1;
-  const double h0 = o.spacing[0], h1 = o.spacing[1];
-  auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : 4 * i); };
-  // Per node: the stencil of the rescaled dual metric D̃ = S⁻¹ H⁻¹ S⁻¹ (S = diag(spacing)).
-  std::vector<double> rho(3 * n);
-  std::vector<std::int8_t> offs(6 * n);
+  const int dd = dim * dim;
+  const int K = dim == 2 ? 3 : 6;
+  std::int64_t stride[3] = {1, 1, 1};
+  for (int a = dim - 2; a >= 0; --a) stride[a] = stride[a + 1] * o.shape[a + 1];
+  auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
+  // Per node (one node when the metric is constant): the stencil of the rescaled dual metric
+  // D̃ = S⁻¹ H⁻¹ S⁻¹ (S = diag(spacing)), so that offsets are in index units.
+  const std::int64_t n_stencils = o.constant_metric ? 1 : n;
+  std::vector<double> rho(static_cast<std::size_t>(K * n_stencils));
+  std::vector<std::int8_t> offs(static_cast<std::size_t>(K * 3 * n_stencils));
   AnisotropicGridResult r;
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double* H = (o.constant_metric && i > 0) ? nullptr : tensor(i);
-    if (!H) {
-      std::copy(rho.begin(), rho.begin() + 3, rho.begin() + 3 * i);
-      std::copy(offs.begin(), offs.begin() + 6, offs.begin() + 6 * i);
-      continue;
-    }
-    GEODESIA_REQUIRE(std::abs(H[1] - H[2]) <= 1e-12 * (std::abs(H[0]) + std::abs(H[3])), "metric at node " << i << " is not symmetric");
-    const double det = H[0] * H[3] - H[1] * H[1];
-    GEODESIA_REQUIRE(std::isfinite(det) && det > 0 && H[0] > 0, "metric at node " << i << " is not positive definite");
-    const double d00 = H[3] / det / (h0 * h0), d01 = -H[1] / det / (h0 * h1), d11 = H[0] / det / (h1 * h1);
-    double w[3];
-    int e[3][2];
-    selling_2d(d00, d01, d11, w, e);
-    for (int k = 0; k < 3; ++k) {
-      GEODESIA_REQUIRE(std::abs(e[k][0]) < 127 && std::abs(e[k][1]) < 127, "stencil offsets too long (anisotropy too strong)");
-      rho[3 * i + k] = w[k];
-      offs[6 * i + 2 * k] = static_cast<std::int8_t>(e[k][0]);
-      offs[6 * i + 2 * k + 1] = static_cast<std::int8_t>(e[k][1]);
-      r.max_offset = std::max({r.max_offset, std::abs(e[k][0]), std::abs(e[k][1])});
+  for (std::int64_t i = 0; i < n_stencils; ++i) {
+    const double* H = tensor(i);
+    for (int a = 0; a < dim; ++a)
+      for (int b = a + 1; b < dim; ++b)
+        GEODESIA_REQUIRE(std::abs(H[dim * a + b] - H[dim * b + a]) <= 1e-12 * (std::abs(H[0]) + std::abs(H[dd - 1])),
+                         "metric at node " << i << " is not symmetric");
+    GEODESIA_REQUIRE(is_spd(dim, H), "metric at node " << i << " is not positive definite");
+    double D[9];
+    invert(dim, H, D);
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) D[dim * a + b] /= o.spacing[a] * o.spacing[b];
+    double w[6];
+    int e[6][3];
+    selling(dim, D, w, e);
+    for (int k = 0; k < K; ++k) {
+      rho[K * i + k] = w[k];
+      for (int a = 0; a < 3; ++a) {
+        GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
+        offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
+        r.max_offset = std::max(r.max_offset, std::abs(e[k][a]));
+      }
     }
   }
+  auto stencil = [&](std::int64_t i) { return o.constant_metric ? 0 : i; };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
-  auto neighbour = [&](std::int64_t i, int k, int sign) -> std::int64_t {
-    const std::int64_t a = i / n1 + sign * offs[6 * i + 2 * k], b = i % n1 + sign * offs[6 * i + 2 * k + 1];
-    if (a < 0 || a >= n0 || b < 0 || b >= n1) return -1;
-    return a * n1 + b;
+  // Grid coordinates of node i, and the node at c + sign · e (or -1 outside the grid).
+  auto coords = [&](std::int64_t i, std::int64_t* c) {
+    for (int a = 0; a < dim; ++a) c[a] = i / stride[a], i %= stride[a];
   };
-  // Reverse stencils: accepting y updates every x that has y among its ± offsets.
-  std::vector<std::int32_t> rev_off(n + 1, 0), rev;
-  for (std::int64_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      for (int s = -1; s <= 1; s += 2) {
-        const std::int64_t j = neighbour(i, k, s);
-        if (j >= 0 && rho[3 * i + k] > 0) ++rev_off[j + 1];
+  auto offset_node = [&](std::int64_t i, const std::int64_t* c, const std::int8_t* e, int sign) -> std::int64_t {
+    std::int64_t j = i;
+    for (int a = 0; a < dim; ++a) {
+      const std::int64_t ca = c[a] + sign * e[a];
+      if (ca < 0 || ca >= o.shape[a]) return -1;
+      j += sign * e[a] * stride[a];
+    }
+    return j;
+  };
+  auto term = [&](std::int64_t at, int k) { return &offs[3 * (K * stencil(at) + k)]; };
+  // Reverse stencils: accepting y updates every x that has y among its ± offsets. A constant
+  // metric needs none (x = y ∓ e_k).
+  std::vector<std::int32_t> rev_off, rev;
+  if (!o.constant_metric) {
+    rev_off.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::int32_t> cur;
+      if (pass == 1) {
+        for (std::int64_t i = 0; i < n; ++i) rev_off[i + 1] += rev_off[i];
+        rev.resize(rev_off[n]);
+        cur.assign(rev_off.begin(), rev_off.end() - 1);
       }
-  for (std::int64_t i = 0; i < n; ++i) rev_off[i + 1] += rev_off[i];
-  rev.resize(rev_off[n]);
-  {
-    std::vector<std::int32_t> cur(rev_off.begin(), rev_off.end() - 1);
-    for (std::int64_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k)
-        for (int s = -1; s <= 1; s += 2) {
-          const std::int64_t j = neighbour(i, k, s);
-          if (j >= 0 && rho[3 * i + k] > 0) rev[cur[j]++] = static_cast<std::int32_t>(i);
+      for (std::int64_t i = 0; i < n; ++i) {
+        std::int64_t ci[3];
+        coords(i, ci);
+        for (int k = 0; k < K; ++k)
+          for (int s = -1; s <= 1; s += 2) {
+            const std::int64_t j = offset_node(i, ci, term(i, k), s);
+            if (j < 0 || !(rho[K * i + k] > 0)) continue;
+            if (pass == 0) ++rev_off[j + 1];
+            else rev[cur[j]++] = static_cast<std::int32_t>(i);
+          }
+      }
+    }
+  }
+
+  // Whether the segment p → q (index coordinates) touches a blocked cell — the closed box of
+  // half-width ½ around a blocked node — other than q's own: exact slab tests over the
+  // segment's bounding box. Long stencil offsets would otherwise jump over thin obstacles, and
+  // a diagonal step may not squeeze between two blocked cells that touch at a corner.
+  auto segment_blocked = [&](const double* p, const double* q) {
+    std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int a = 0; a < dim; ++a) {
+      lo[a] = std::max<std::int64_t>(0, std::llround(std::floor(std::min(p[a], q[a]) - 0.5)));
+      hi[a] = std::min<std::int64_t>(o.shape[a] - 1, std::llround(std::ceil(std::max(p[a], q[a]) + 0.5)));
+    }
+    for (std::int64_t i0 = lo[0]; i0 <= hi[0]; ++i0)
+      for (std::int64_t i1 = lo[1]; i1 <= hi[1]; ++i1)
+        for (std::int64_t i2 = lo[2]; i2 <= hi[2]; ++i2) {
+          const std::int64_t c[3] = {i0, i1, i2};
+          const std::int64_t cell = i0 * stride[0] + i1 * stride[1] + (dim == 3 ? i2 : 0);
+          if (!blocked(cell)) continue;
+          bool at_q = true;
+          double t0 = 0, t1 = 1;
+          for (int a = 0; a < dim && t0 <= t1; ++a) {
+            at_q = at_q && std::llround(q[a]) == c[a];
+            const double d = q[a] - p[a], b0 = c[a] - 0.5 - 1e-9 - p[a], b1 = c[a] + 0.5 + 1e-9 - p[a];
+            if (std::abs(d) < 1e-300) {
+              if (b0 > 0 || b1 < 0) t0 = 2;  // parallel and outside the slab
+            } else {
+              const double u0 = b0 / d, u1 = b1 / d;
+              t0 = std::max(t0, std::min(u0, u1)), t1 = std::min(t1, std::max(u0, u1));
+            }
+          }
+          if (t0 <= t1 && !at_q) return true;
         }
+    return false;
+  };
+  // Per node, a bit per (term, sign) whose segment to the neighbour is blocked.
+  std::vector<std::uint16_t> hidden;
+  if (o.mask) {
+    hidden.assign(static_cast<std::size_t>(n), 0);
+    for (std::int64_t x = 0; x < n; ++x) {
+      if (blocked(x)) continue;
+      double px[3] = {0, 0, 0};
+      std::int64_t rest = x;
+      for (int a = 0; a < dim; ++a) px[a] = double(rest / stride[a]), rest %= stride[a];
+      std::int64_t cx[3];
+      coords(x, cx);
+      for (int k = 0; k < K; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          const std::int8_t* e = term(x, k);
+          if (offset_node(x, cx, e, s) < 0) continue;
+          double py[3] = {0, 0, 0};
+          for (int a = 0; a < dim; ++a) py[a] = px[a] + s * e[a];
+          if (segment_blocked(px, py)) hidden[x] |= static_cast<std::uint16_t>(1u << (2 * k + (s > 0)));
+        }
+    }
   }
 
   r.distance.assign(n, kInf);
   r.label.assign(n, -1);
   std::vector<std::uint8_t> state(n, 0), frozen(n, 0);
   IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
-  auto hnorm = [&](std::int64_t i, double dx, double dy) {  // ‖(dx, dy)‖ in H at node i (physical)
+  auto hnorm = [&](std::int64_t i, const double* v) {  // ‖v‖ in H at node i (physical units)
     const double* H = tensor(i);
-    return std::sqrt(std::max(H[0] * dx * dx + 2 * H[1] * dx * dy + H[3] * dy * dy, 0.0));
+    double s = 0;
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) s += H[dim * a + b] * v[a] * v[b];
+    return std::sqrt(std::max(s, 0.0));
   };
+  const int rad = static_cast<int>(std::ceil(o.seed_radius));
   for (const GridSeedPoint& s : seeds) {
-    GEODESIA_REQUIRE(std::isfinite(s.position[0]) && std::isfinite(s.position[1]) && s.position[0] >= -0.5 &&
-                         s.position[0] <= n0 - 0.5 && s.position[1] >= -0.5 && s.position[1] <= n1 - 0.5,
-                     "seed is outside the grid");
-    const std::int64_t near = std::min<std::int64_t>(n0 - 1, std::max<std::int64_t>(0, std::llround(s.position[0]))) * n1 +
-                              std::min<std::int64_t>(n1 - 1, std::max<std::int64_t>(0, std::llround(s.position[1])));
-    const int rad = static_cast<int>(std::ceil(o.seed_radius));
-    for (std::int64_t a = std::max<std::int64_t>(0, std::llround(s.position[0]) - rad); a <= std::min<std::int64_t>(n0 - 1, std::llround(s.position[0]) + rad); ++a)
-      for (std::int64_t b = std::max<std::int64_t>(0, std::llround(s.position[1]) - rad); b <= std::min<std::int64_t>(n1 - 1, std::llround(s.position[1]) + rad); ++b) {
-        const double da = a - s.position[0], db = b - s.position[1];
-        if (da * da + db * db > o.seed_radius * o.seed_radius + 1e-12) continue;
-        const std::int64_t q = a * n1 + b;
-        if (blocked(q)) continue;
-        const double u = 0.5 * (hnorm(near, da * h0, db * h1) + hnorm(q, da * h0, db * h1));
-        if (u < r.distance[q] && u <= o.max_distance) {
-          r.distance[q] = u, r.label[q] = s.label, frozen[q] = 1, state[q] = 1;
-          heap.push_or_decrease(static_cast<std::int32_t>(q), u);
+    std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, near = 0;
+    for (int a = 0; a < dim; ++a) {
+      GEODESIA_REQUIRE(std::isfinite(s.position[a]) && s.position[a] >= -0.5 && s.position[a] <= o.shape[a] - 0.5,
+                       "seed is outside the grid");
+      const std::int64_t c = std::min<std::int64_t>(o.shape[a] - 1, std::max<std::int64_t>(0, std::llround(s.position[a])));
+      near += c * stride[a];
+      lo[a] = std::max<std::int64_t>(0, c - rad), hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c + rad);
+    }
+    // Nodes within seed_radius get the exact constant-metric distance, averaged between the
+    // metric at the seed and at the node.
+    for (std::int64_t i0 = lo[0]; i0 <= hi[0]; ++i0)
+      for (std::int64_t i1 = lo[1]; i1 <= hi[1]; ++i1)
+        for (std::int64_t i2 = lo[2]; i2 <= hi[2]; ++i2) {
+          const std::int64_t c[3] = {i0, i1, i2};
+          double delta[3] = {0, 0, 0}, r2 = 0;
+          std::int64_t q = 0;
+          for (int a = 0; a < dim; ++a) {
+            const double da = c[a] - s.position[a];
+            r2 += da * da, delta[a] = da * o.spacing[a], q += c[a] * stride[a];
+          }
+          if (r2 > o.seed_radius * o.seed_radius + 1e-12 || blocked(q)) continue;
+          const double node[3] = {double(i0), double(i1), double(i2)};
+          if (o.mask && segment_blocked(s.position, node)) continue;  // not in straight sight of the seed
+          const double u = 0.5 * (hnorm(near, delta) + hnorm(q, delta));
+          if (u < r.distance[q] && u <= o.max_distance) {
+            r.distance[q] = u, r.label[q] = s.label, frozen[q] = 1, state[q] = 1;
+            heap.push_or_decrease(static_cast<std::int32_t>(q), u);
+          }
         }
-      }
   }
   std::vector<std::uint8_t> is_target;
   std::size_t targets_left = 0;
@@ -147,23 +295,27 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     }
   }
   auto update = [&](std::int64_t x) {
-    double v[3], w[3];
+    double v[6], w[6];
     std::int32_t lab = -1;
     double best = kInf;
     int m = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (!(rho[3 * x + k] > 0)) continue;
+    std::int64_t cx[3];
+    coords(x, cx);
+    for (int k = 0; k < K; ++k) {
+      const double wk = rho[K * stencil(x) + k];
+      if (!(wk > 0)) continue;
       double vk = kInf;
       for (int s = -1; s <= 1; s += 2) {
-        const std::int64_t y = neighbour(x, k, s);
+        if (!hidden.empty() && (hidden[x] >> (2 * k + (s > 0)) & 1)) continue;
+        const std::int64_t y = offset_node(x, cx, term(x, k), s);
         if (y >= 0 && state[y] == 2 && r.distance[y] < vk) {
           vk = r.distance[y];
           if (vk < best) best = vk, lab = r.label[y];
         }
       }
-      if (std::isfinite(vk)) v[m] = vk, w[m] = rho[3 * x + k], ++m;
+      if (std::isfinite(vk)) v[m] = vk, w[m] = wk, ++m;
     }
-    // Σ w_i (u − v_i)₊² = 1, causal sorted solve.
+    // Σ w_i (u − v_i)₊² = 1, solved causally over the sorted neighbour values.
     for (int i = 1; i < m; ++i)
       for (int j = i; j > 0 && v[j] < v[j - 1]; --j) std::swap(v[j], v[j - 1]), std::swap(w[j], w[j - 1]);
     double a = 0, b = 0, g = 0, u = kInf;
@@ -177,14 +329,24 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       heap.push_or_decrease(static_cast<std::int32_t>(x), u);
     }
   };
+  auto visit = [&](std::int64_t x) {
+    if (state[x] != 2 && !frozen[x] && !blocked(x)) update(x);
+  };
   while (!heap.empty()) {
     const std::int64_t y = heap.pop().second;
     state[y] = 2;
     ++r.accepted;
     if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
-    for (std::int32_t k = rev_off[y]; k < rev_off[y + 1]; ++k) {
-      const std::int64_t x = rev[k];
-      if (state[x] != 2 && !frozen[x] && !blocked(x)) update(x);
+    if (o.constant_metric) {
+      std::int64_t cy[3];
+      coords(y, cy);
+      for (int k = 0; k < K; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          const std::int64_t x = offset_node(y, cy, term(0, k), s);
+          if (x >= 0 && rho[k] > 0) visit(x);
+        }
+    } else {
+      for (std::int32_t k = rev_off[y]; k < rev_off[y + 1]; ++k) visit(rev[k]);
     }
   }
   for (std::int64_t i = 0; i < n; ++i)

@@ -1,8 +1,9 @@
-// Anisotropic (Riemannian) Fast Marching on 2D grids with the Selling/Voronoi scheme
+// Anisotropic (Riemannian) Fast Marching on 2D and 3D grids with the Selling/Voronoi scheme
 // (Mirebeau, "Riemannian fast-marching on Cartesian grids, using Voronoi's first reduction of
 // quadratic forms", SINUM 2019): at each node the dual metric D = H⁻¹ is decomposed as
-// Σ ρ_i e_i e_iᵀ with integer offsets e_i and ρ_i ≥ 0, giving a monotone, causal update
-// Σ ρ_i (u − v_i)₊² = 1 however strong the anisotropy (the triangle update is not monotone then).
+// Σ ρ_i e_i e_iᵀ with integer offsets e_i and ρ_i ≥ 0 (3 terms in 2D, 6 in 3D), giving a
+// monotone, causal update Σ ρ_i (u − v_i)₊² = 1 however strong the anisotropy (the triangle
+// update is not monotone then).
 #pragma once
 #include <cstdint>
 #include <limits>
@@ -11,9 +12,10 @@
 namespace geodesia {
 
 struct AnisotropicGridOptions {
-  std::int64_t shape[2] = {1, 1};
-  double spacing[2] = {1, 1};
-  const double* metric = nullptr;  // (n, 2, 2) SPD tensors H per node, or a single (2, 2) when constant
+  int dim = 2;                              // 2 or 3
+  std::int64_t shape[3] = {1, 1, 1};
+  double spacing[3] = {1, 1, 1};
+  const double* metric = nullptr;  // (n, d, d) SPD tensors H per node, or a single (d, d) when constant
   bool constant_metric = false;
   const std::uint8_t* mask = nullptr;
   double seed_radius = 3.0;
@@ -29,15 +31,16 @@ struct AnisotropicGridResult {
 };
 
 struct GridSeedPoint {
-  double position[2];
+  double position[3];
   std::int32_t label;
 };
 
 AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
                                                      const AnisotropicGridOptions& options);
 
-// Selling's decomposition of a 2×2 SPD matrix (d00, d01, d11): weights rho[3] ≥ 0 and integer
-// offsets e[3][2] with D = Σ rho_i e_i e_iᵀ. Throws std::invalid_argument if D is not SPD.
-void selling_2d(double d00, double d01, double d11, double rho[3], int e[3][2]);
+// Selling's decomposition of a dim × dim SPD matrix D (row-major, dim 2 or 3): weights rho ≥ 0
+// and integer offsets e (rows of `dim` ints) with D = Σ rho_k e_k e_kᵀ. Returns the number of
+// terms (3 in 2D, 6 in 3D). Throws std::invalid_argument if D is not SPD.
+int selling(int dim, const double* D, double rho[6], int e[6][3]);
 
 }  // namespace geodesia

@@ -72,16 +72,25 @@ def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed:
 
 
 def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
+    d = len(shape)
     H = np.asarray(metric, dtype=np.float64)
-    if len(shape) != 2:
-        raise InputError(f"{where}: anisotropic metrics are supported on 2D grids (3D is not implemented yet)")
-    if H.shape not in ((2, 2), shape + (2, 2)):
-        raise InputError(f"{where}: metric must have shape (2, 2) or {shape + (2, 2)}; got {H.shape}")
-    Hs = H.reshape(-1, 2, 2)
-    if not np.all(np.isfinite(Hs)) or np.any(np.abs(Hs[:, 0, 1] - Hs[:, 1, 0]) > 1e-12 * np.abs(Hs).max(axis=(1, 2))):
+    if H.shape not in ((d, d), shape + (d, d)):
+        raise InputError(f"{where}: metric must have shape {(d, d)} or {shape + (d, d)}; got {H.shape}")
+    if H.ndim > 2:  # per-node stencils, weights and reverse stencils: about 130 bytes a node in 3D
+        require_memory((60.0 if d == 2 else 130.0) * float(np.prod(shape)), where, f"a {shape} metric field",
+                       "use a constant metric, a coarser grid or a cropped region")
+    Hs = H.reshape(-1, d, d)
+    scale = np.abs(Hs).max(axis=(1, 2))
+    if not np.all(np.isfinite(Hs)) or np.any([np.abs(Hs[:, i, j] - Hs[:, j, i]) > 1e-12 * scale
+                                              for i in range(d) for j in range(i)]):
         raise InputError(f"{where}: metric tensors must be finite and symmetric")
-    det = Hs[:, 0, 0] * Hs[:, 1, 1] - Hs[:, 0, 1] ** 2
-    bad = (Hs[:, 0, 0] <= 0) | (det <= 0)
+    # Positive definite: every leading principal minor > 0 (Sylvester), by closed forms (fast).
+    a, b, e = Hs[:, 0, 0], Hs[:, 0, 1], Hs[:, 1, 1]
+    m2 = a * e - b * b
+    bad = ~(a > 0) | ~(m2 > 0)
+    if d == 3:
+        c, f, k = Hs[:, 0, 2], Hs[:, 1, 2], Hs[:, 2, 2]
+        bad |= ~(a * (e * k - f * f) - b * (b * k - f * c) + c * (b * f - e * c) > 0)
     if bad.any():
         raise InputError(f"{where}: metric at node {int(np.argmax(bad))} is not positive definite")
     return np.ascontiguousarray(Hs.ravel())
@@ -137,9 +146,10 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     ----------
     shape : the grid's shape (rows, columns[, slices]); ``spacing``: scalar or per-axis.
     cost : W(x) > 0 per node (|∇U| = W), or ``speed`` = 1/W; default W = 1 (Euclidean distance).
-    metric : a Riemannian metric H(x), (2, 2) or (*shape, 2, 2) SPD tensors (2D): lengths are
-        √(vᵀHv). Solved with Mirebeau's Selling-stencil scheme (monotone and causal for any
-        anisotropy; the mesh triangle update is not); first order; ``order`` is ignored.
+    metric : a Riemannian metric H(x), (d, d) or (*shape, d, d) SPD tensors (2D or 3D): lengths
+        are √(vᵀHv). Solved with Mirebeau's Selling-stencil scheme (3 offsets in 2D, 6 in 3D;
+        monotone and causal for any anisotropy; the mesh triangle update is not); first order;
+        ``order`` is ignored.
     mask : True where the grid is blocked (obstacles: never crossed, distance inf).
     order : 1 (monotone upwind) or 2 (Sethian's second-order upwind, computed when a node is
         accepted, falling back to first order where it would break causality).

@@ -12,14 +12,16 @@ from ..errors import InputError, SolverError
 __all__ = ["geodesic_path"]
 
 
-def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, step: float = 0.25, tolerance: float | None = None,
-                  max_steps: int | None = None) -> np.ndarray:
+def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, metric: Any = None, step: float = 0.25,
+                  tolerance: float | None = None, max_steps: int | None = None) -> np.ndarray:
     """The minimal path from ``start`` (index coordinates) down to the seeds of U, as (k, d) points.
 
-    Integrates γ' = −∇U/|∇U| (Heun's method, ``step`` cells per step) with the gradient from
-    centred differences of U interpolated bilinearly (trilinearly); non-finite U (obstacles,
-    unreached) is replaced by a large value so the path never enters it. Stops within
-    ``tolerance`` (default one step) of a minimum of U, which the returned path ends on.
+    Integrates γ' = −H⁻¹∇U/‖H⁻¹∇U‖ (Theorem 2 of Peyré & Cohen; H = identity unless ``metric``,
+    the (d, d) or (*shape, d, d) tensors U was computed with, is given) by Heun's method,
+    ``step`` cells per step, with the gradient from centred differences of U interpolated
+    bilinearly (trilinearly); non-finite U (obstacles, unreached) is replaced by a large value
+    so the path never enters it. Stops within ``tolerance`` (default one step) of a minimum of
+    U, which the returned path ends on.
     """
     u = np.asarray(U, dtype=np.float64)
     if u.ndim not in (2, 3):
@@ -34,8 +36,16 @@ def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, step: float = 0.25,
     big = 10 * np.max(u[finite]) + 1
     filled = np.where(finite, u, big)
     grads = [g / s for g, s in zip(np.gradient(filled), sp)]
+    inverse = _inverse_metric(metric, u.shape)
+
     def direction(q):
-        g = np.array([map_coordinates(gk, q[:, None], order=1, mode="nearest")[0] for gk in grads]) * sp
+        g = np.array([map_coordinates(gk, q[:, None], order=1, mode="nearest")[0] for gk in grads])
+        if inverse is not None:  # the Riemannian gradient H⁻¹∇U (physical), interpolated H⁻¹
+            Hi = inverse if inverse.ndim == 2 else np.array(
+                [[map_coordinates(inverse[..., a, b], q[:, None], order=1, mode="nearest")[0]
+                  for b in range(u.ndim)] for a in range(u.ndim)])
+            g = Hi @ g
+        g = g / sp  # physical velocity → index units
         n = np.linalg.norm(g)
         return -g / n if n > 0 else None
     value = lambda q: map_coordinates(filled, q[:, None], order=1, mode="nearest")[0]  # noqa: E731
@@ -63,3 +73,18 @@ def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, step: float = 0.25,
     if value(out[-1]) - floor > 4 * step * float(np.max(sp)) + 1e-12 and len(out) >= limit:
         raise SolverError("grid.geodesic_path: the descent did not reach a seed")
     return out
+
+
+def _inverse_metric(metric: Any, shape: tuple) -> np.ndarray | None:
+    if metric is None:
+        return None
+    d = len(shape)
+    H = np.asarray(metric, dtype=np.float64)
+    if H.shape not in ((d, d), tuple(shape) + (d, d)) or not np.all(np.isfinite(H)):
+        raise InputError(f"grid.geodesic_path: metric must be finite of shape {(d, d)} or {tuple(shape) + (d, d)}; "
+                         f"got {H.shape}")
+    try:
+        inv = np.linalg.inv(H)
+    except np.linalg.LinAlgError:
+        raise InputError("grid.geodesic_path: metric is singular") from None
+    return inv
