@@ -1,8 +1,8 @@
 """Exact geodesics: geodesia vs pygeodesic, tvb-gdist and libigl (Kirsanov's MMP) in the same run.
 
 One source to all vertices (PEERS.md's source rule), medians of alternating runs, the largest
-relative difference to pygeodesic, windows per face, and peak memory of our query (tracemalloc
-does not see C++ allocations, so memory is the resident-set growth measured with resource).
+relative difference to pygeodesic, windows per face; then the approximate mode (epsilon 1e-2,
+1e-3, 1e-4) against pygeodesic's exact sweep and ours, with its measured error.
 pygeodesic/gdist/libigl segfault on truck.obj (non-manifold): it is not given to them.
 
     python benchmarks/bench_exact.py                 # every mesh in ../shared/meshes
@@ -67,6 +67,17 @@ def bench(name, mesh, repeat):
     parts.append(f"path ours/pygeodesic {t_path / t_path_pyg:.2f} (length rel err ours "
                  f"{abs(ours_path.length - d_pyg[far]) / d_pyg[far]:.0e}, pygeodesic {abs(pyg_poly - d_pyg[far]) / d_pyg[far]:.0e})")
     print("  ".join(parts))
+    # The approximate mode (window merging): speed against pygeodesic's exact sweep and our exact
+    # one, with the measured error against the exact distances.
+    approx = []
+    for eps in (1e-2, 1e-3, 1e-4):
+        fast = gd.ExactSolver(mesh, epsilon=eps)
+        t_eps, t_pyg_eps, d_eps, _ = timed_pair(lambda: fast.distance(src), run_pyg, repeat)
+        ok = np.isfinite(d_ours) & (d_ours > 0)
+        err = float(np.max(np.abs(d_eps[ok] - d_ours[ok]) / d_ours[ok]))
+        approx.append(f"eps {eps:g}: ours/pygeodesic {t_eps / t_pyg_eps:.2f}, ours/exact {t_eps / t_ours:.2f}, "
+                      f"max rel err {err:.1e} ({err / eps:.2f} eps)")
+    print(f"{'':20s} approximate: " + "; ".join(approx))
 
 
 def main():

@@ -24,11 +24,110 @@ struct Window {
   double sigma;
   index_t label;
   index_t origin;  // the pseudo-source vertex the light comes from, -1 for a source point
+  double xi = 0;   // approximate mode: |D − exact| ≤ xi wherever the window carries a shortest path
 };
 
 inline double window_min(const Window& w) {
   const double x = std::min(std::max(w.s.x, w.b0), w.b1);
   return w.sigma + norm(Vec2{x, 0} - w.s);
+}
+
+inline double window_value(const Window& w, double x) { return w.sigma + norm(Vec2{x, 0} - w.s); }
+
+// The ray from s through (x, 0) as its x-drift per unit of height (larger leans further to +x).
+inline double ray_slope(Vec2 s, double x) { return (x - s.x) / (-s.y); }
+
+// max |D_v − D_w| over [lo, hi]: at the ends or where the slopes agree, which after squaring is
+// (x − v.x)|w.y| = ±(x − w.x)|v.y| — two linear equations.
+double max_difference(const Window& v, const Window& w, double lo, double hi) {
+  double best = 0;
+  auto at = [&](double x) {
+    if (x >= lo && x <= hi) best = std::max(best, std::abs(window_value(v, x) - window_value(w, x)));
+  };
+  at(lo), at(hi);
+  const double vy = std::abs(v.s.y), wy = std::abs(w.s.y);
+  if (std::abs(wy - vy) > 1e-300) at((v.s.x * wy - w.s.x * vy) / (wy - vy));
+  if (wy + vy > 1e-300) at((v.s.x * wy + w.s.x * vy) / (wy + vy));
+  return best;
+}
+
+// The points of (lo, hi) where D_a = D_b (at most 2, stored in x): the count.
+// Squaring r_a + Δ = r_b twice (Δ = σ_a − σ_b) gives (X² − Δ²)x² + 2(XQ + Δ²a.x)x + Q² − Δ²R_a = 0
+// with X = a.x − b.x, R = x² + y², Q = (R_b − R_a − Δ²)/2; roots are checked on the unsquared form.
+int crossings(const Window& a, const Window& b, double lo, double hi, double x[2]) {
+  const double delta = a.sigma - b.sigma, X = a.s.x - b.s.x;
+  const double Ra = dot(a.s, a.s), Rb = dot(b.s, b.s), Q = (Rb - Ra - delta * delta) / 2;
+  const double qa = X * X - delta * delta, qb = 2 * (X * Q + delta * delta * a.s.x), qc = Q * Q - delta * delta * Ra;
+  double roots[2];
+  int k = 0;
+  if (std::abs(qa) < 1e-14 * (X * X + delta * delta)) {
+    if (std::abs(qb) > 1e-300) roots[k++] = -qc / qb;
+  } else {
+    const double disc = qb * qb - 4 * qa * qc;
+    if (disc < 0) return 0;
+    const double sq = std::sqrt(disc), q = -0.5 * (qb + (qb < 0 ? -sq : sq));
+    roots[k++] = q / qa;
+    if (std::abs(q) > 1e-300) roots[k++] = qc / q;
+  }
+  const double scale = std::max({std::abs(a.sigma) + std::abs(a.s.y), hi - lo, 1e-300});
+  int count = 0;
+  for (int i = 0; i < k; ++i) {
+    const double r = roots[i];
+    if (r > lo && r < hi && std::abs(window_value(a, r) - window_value(b, r)) <= 1e-9 * scale) x[count++] = r;
+  }
+  return count;
+}
+
+// Window merging (Surazhsky et al. 2005, §4): two overlapping or abutting windows of one
+// half-edge and source label become one over their union. The overlap is first split where
+// the two distances cross (the partition MMP keeps; what each loses there is dominated by the
+// other), then a virtual source s' at σ' keeps the outer end distances, D'(x0) = D_left(x0) and
+// D'(x1) = D_right(x1) (s' is where two circles meet). Accepted when the merged fan contains
+// both parents' outer rays (every point they light is still lit) and the carried bound
+// ξ' = max(ξ) + δ, with δ = max |D' − D_parent| over each parent's part, stays within the budget
+// (0.8 ε/(1+ε) × min D'). Along a shortest path |D − exact| ≤ ξ then stays ≤ 0.8 ε × the exact
+// distance; the filters (vertex, one angle) compare these values as if exact, which the 0.2 ε
+// left over covers in every measurement (not a proof).
+bool merge_windows(const Window& a, const Window& b, double abut, double eps, Window& out) {
+  if (a.label != b.label || !(a.s.y < 0) || !(b.s.y < 0)) return false;
+  const bool a_left = a.b0 < b.b0 || (a.b0 == b.b0 && a.b1 <= b.b1);
+  const Window& L = a_left ? a : b;
+  const Window& R = a_left ? b : a;
+  if (R.b0 > L.b1 + abut || !(R.b1 > L.b1) || !(R.b0 > L.b0)) return false;  // a gap, or one inside the other
+  // The junction: L owns [L.b0, x*], R owns [x*, R.b1].
+  double junction = L.b1;
+  if (R.b0 < L.b1) {
+    const double lo = R.b0, hi = L.b1;
+    const double f_lo = window_value(L, lo) - window_value(R, lo), f_hi = window_value(L, hi) - window_value(R, hi);
+    double x[2];
+    const int k = crossings(L, R, lo, hi, x);
+    if (k == 0 && f_lo > 0 && f_hi > 0) junction = R.b0;        // R is shorter over the whole overlap
+    else if (k == 0 && f_lo <= 0 && f_hi <= 0) junction = L.b1;  // L is
+    else if (k == 1 && f_lo <= 0 && f_hi >= 0) junction = x[0];  // L on the left, R on the right
+    else return false;  // two crossings, or R better left of L: not one partition point
+  }
+  const double x0 = L.b0, x1 = R.b1, len = x1 - x0;
+  const double d0 = window_value(L, x0), d1 = window_value(R, x1);
+  // Merges spend at most 0.8 of the bound: the filters compare the approximate values as if
+  // exact, and the rest is their margin (measured: every error stays below 0.8 ε).
+  const double budget = 0.8 * eps / (1 + eps);
+  if (std::max(L.xi, R.xi) > budget * std::min(d0, d1)) return false;
+  if (R.b0 >= L.b1 && std::abs(window_value(L, L.b1) - window_value(R, R.b0)) > 2 * budget * std::min(d0, d1))
+    return false;  // a jump at the joint costs at least half of it
+  const double candidates[3] = {L.sigma, R.sigma, 0.5 * (L.sigma + R.sigma)};
+  bool found = false;
+  for (double sigma : candidates) {
+    const double r0 = d0 - sigma, r1 = d1 - sigma;
+    if (!(r0 > 0 && r1 > 0) || r0 + r1 < len || std::abs(r0 - r1) > len) continue;
+    const double sx = x0 + (r0 * r0 - r1 * r1 + len * len) / (2 * len);
+    const double h2 = r0 * r0 - (sx - x0) * (sx - x0);
+    if (!(h2 > 1e-12 * len * len)) continue;
+    Window m{L.half_edge, x0, x1, {sx, -std::sqrt(h2)}, sigma, L.label, L.origin == R.origin ? L.origin : -1};
+    if (ray_slope(m.s, x0) > ray_slope(L.s, x0) + 1e-12 || ray_slope(m.s, x1) < ray_slope(R.s, x1) - 1e-12) continue;
+    m.xi = std::max(L.xi, R.xi) + std::max(max_difference(m, L, L.b0, junction), max_difference(m, R, junction, R.b1));
+    if (m.xi <= budget * window_min(m) && (!found || m.xi < out.xi)) out = m, found = true;
+  }
+  return found;
 }
 
 // Where the line from s through (x, 0) meets the segment P -> Q (parameter along it), or NaN.
@@ -156,7 +255,10 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   const MeshConnectivity& m = em.mesh;
   const index_t n = m.n_vertices, nf = m.n_faces;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
+  GEODESIA_REQUIRE(options.epsilon >= 0 && options.epsilon < 1, "epsilon must be in [0, 1)");
   const double R = options.max_distance;
+  const double eps = options.epsilon;
+  const bool approximate = eps > 0;
   const double tol = 1e-10;  // relative to the local edge length
   const std::int64_t max_windows = options.max_windows > 0 ? options.max_windows : 400 * std::int64_t(std::max<index_t>(nf, 1));
 
@@ -164,6 +266,11 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   r.distance.assign(n, kInf);
   r.label.assign(n, -1);
   std::vector<double>& d = r.distance;
+  // Approximate mode: each vertex's error bound (that of the window or path that set it), and the
+  // largest bound of any window so far (the queue minimum may then dip by that much).
+  std::vector<double> xi_v(approximate ? n : 0, 0.0);
+  double xi_max = 0;
+  auto vertex_xi = [&](index_t v) { return approximate ? xi_v[v] : 0.0; };
 
   // Per half-edge (face entered through that edge): the best direct distance to the face's apex
   // among windows on it, and where that path crossed the edge ("one angle" rule).
@@ -173,6 +280,11 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
   DaryHeap<std::int64_t> queue;  // (key, id): windows id >= 0, vertex events ~v
   std::vector<std::int64_t> free_ids;
+  // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
+  // pool) so that a new window can merge with them; a merged-away window stays in the queue as
+  // dead until popped.
+  std::vector<std::int64_t> pending_head(approximate ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
+  std::vector<char> alive;
 
   auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
   // Where each vertex's best path came from: a face and the direction back along the path, as an
@@ -187,8 +299,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   r.in_origin.assign(n, -1);
   // `angle` is a callable: the direction is only worked out (atan2) when the value improves.
   auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& angle, double sigma,
-                        index_t origin) {
-    if (value < d[v] && value <= R) {
+                        index_t origin, double xi) {
+    if (value < d[v] && value - xi <= R) {
+      if (approximate) xi_v[v] = xi;
       // A tie within round-off keeps the first arrival's path: a later one may be the same ray
       // seen through a window that wraps around v, whose recorded direction is meaningless.
       if (!(value > d[v] - 1e-12 * em.scale)) {
@@ -203,8 +316,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     }
   };
   auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0,
-                   double sigma = 0.0, index_t origin = -1) {
-    relax_with(v, value, label, face, [angle] { return angle; }, sigma, origin);
+                   double sigma = 0.0, index_t origin = -1, double xi = 0.0) {
+    relax_with(v, value, label, face, [angle] { return angle; }, sigma, origin, xi);
   };
   // The angle of point q (in the frame of half-edge h) seen from corner k of h's face, in the
   // frame of the half-edge leaving that corner (corner at 0, next corner on +x).
@@ -255,10 +368,34 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     }
     return true;
   };
-  auto push_window = [&](const Window& w) {
-    if (!(w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length)) return;
-    const double key = window_min(w);
-    if (key > R || dominated(w) || useless_for_targets(w, key)) return;
+  auto unlink = [&](std::int64_t id) {
+    const std::int64_t p = pending_prev[id], q = pending_next[id];
+    (p >= 0 ? pending_next[p] : pending_head[pool[id].half_edge]) = q;
+    if (q >= 0) pending_prev[q] = p;
+  };
+  constexpr int scan_cap = 2;
+  auto push_window = [&](Window w) {
+    const double l = em.half_edges[w.half_edge].length;
+    if (!(w.b1 - w.b0 > tol * l)) return;
+    double key = window_min(w);
+    if (key - w.xi > R || dominated(w) || useless_for_targets(w, key)) return;
+    if (approximate) {  // merge with waiting windows of this half-edge while the bound allows
+      // The two most recent only (the list is newest first): neighbours on the front arrive together.
+      for (bool merged = true; merged;) {
+        merged = false;
+        int scanned = 0;
+        for (std::int64_t p = pending_head[w.half_edge]; p >= 0 && scanned < scan_cap; p = pending_next[p], ++scanned) {
+          Window m;
+          if (!merge_windows(pool[p], w, tol * l, eps, m)) continue;
+          unlink(p);
+          alive[p] = 0;
+          w = m, merged = true, ++r.merges;
+          break;
+        }
+      }
+      key = window_min(w);
+      xi_max = std::max(xi_max, w.xi);
+    }
     std::int64_t id;
     if (!free_ids.empty()) {
       id = free_ids.back();
@@ -267,6 +404,13 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     } else {
       id = static_cast<std::int64_t>(pool.size());
       pool.push_back(w);
+      if (approximate) pending_next.push_back(-1), pending_prev.push_back(-1), alive.push_back(1);
+    }
+    if (approximate) {
+      alive[id] = 1;
+      pending_prev[id] = -1, pending_next[id] = pending_head[w.half_edge];
+      if (pending_next[id] >= 0) pending_prev[pending_next[id]] = id;
+      pending_head[w.half_edge] = id;
     }
     queue.emplace(key, id);
     r.max_queue = std::max<std::int64_t>(r.max_queue, static_cast<std::int64_t>(queue.size()));
@@ -316,7 +460,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     // twin runs C -> B with our face below.
     const Vec2 s{opp.length - opp.cx, -opp.cy};
     const index_t v = em.mesh.faces[3 * f + c];
-    push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[v], r.label[v], v});
+    push_window({opp.twin, std::min(x0, x1), std::max(x0, x1), s, d[v], r.label[v], v, vertex_xi(v)});
   };
   auto emit_fan = [&](index_t v) {
     if (!em.single_fan[v]) {  // a bow-tie: the fan list holds one fan only; light every face
@@ -406,7 +550,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       // Every target is final once the queue's minimum passes its distance.
       bool done = true;
       for (index_t t : options.targets)
-        if (d[t] > key) { done = false; break; }
+        if (d[t] > key - xi_max) { done = false; break; }
       if (done) break;
     }
     if (id < 0) {  // a vertex event: emit the pseudo-source fan if d(v) did not change since
@@ -420,15 +564,21 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
         const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
         const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
         // At B the edge back to v leaves B's frame (B -> C) at B's corner angle; at C it is C -> v: angle 0.
-        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3], d[v], v);
-        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0, d[v], v);
+        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3], d[v], v,
+              vertex_xi(v));
+        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0, d[v], v, vertex_xi(v));
       }
       emit_fan(v);
       continue;
     }
+    if (approximate && !alive[id]) {  // merged into another window
+      free_ids.push_back(id);
+      continue;
+    }
     const Window w = pool[id];
+    if (approximate) unlink(id);
     free_ids.push_back(id);
-    if (key > R) break;
+    if (key - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
     if (++r.windows > max_windows)
       throw std::runtime_error("exact geodesics: window limit reached (numerical trouble?)");
@@ -439,9 +589,11 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     // Endpoint vertices lit by the window.
     const index_t g = w.half_edge / 3;
     if (w.b0 <= tol * l)
-      relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); }, w.sigma, w.origin);
+      relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); }, w.sigma, w.origin,
+                 w.xi);
     if (w.b1 >= l * (1 - tol))
-      relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); }, w.sigma, w.origin);
+      relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); }, w.sigma, w.origin,
+                 w.xi);
     // A zero-area face is a slit along A–B: light passes straight onto its two short sides when
     // the apex lies between A and B; a folded one (apex beyond) is not crossed.
     if (he.degenerate && !(he.cx > 0 && he.cx < l)) continue;
@@ -449,7 +601,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
     if (xc >= w.b0 && xc <= w.b1) {
-      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); }, w.sigma, w.origin);
+      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); }, w.sigma, w.origin, w.xi);
     } else {
       const Vec2 p{xc < w.b0 ? w.b0 : w.b1, 0};
       // A path bent at p. At a window end on the edge's vertex it bends there (that vertex is the
@@ -459,16 +611,18 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const index_t bend = at_a ? va : at_b ? vb : w.origin;
       const double bend_sigma = at_a || at_b ? w.sigma + norm(p - w.s) : w.sigma;
       relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return angle_from(w.half_edge, 2, p); },
-                 bend_sigma, bend);
+                 bend_sigma, bend, w.xi);
     }
     // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
     // this side of it, cross that path and are dominated beyond the crossing.
     double left_hi = std::min(w.b1, xc), right_lo = std::max(w.b0, xc);
+    // Approximate mode: only windows with exact values (ξ = 0) set the best path — a merged one's
+    // straight line to C is not a real path — and a window is cut by its least exact value.
     const double best = apex_best[w.half_edge];
     if (geometric >= best * (1 + 1e-12) + tol * em.scale) {
       left_hi = std::min(left_hi, apex_point[w.half_edge]);
       right_lo = std::max(right_lo, apex_point[w.half_edge]);
-    } else if (xc >= w.b0 && xc <= w.b1 && geometric < best) {
+    } else if (xc >= w.b0 && xc <= w.b1 && geometric < best && w.xi == 0) {
       apex_best[w.half_edge] = geometric;
       apex_point[w.half_edge] = xc;
     }
@@ -498,7 +652,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const double sg = (he.degenerate ? cross(u, rel) > 0 : side_of_third > 0) ? -1.0 : 1.0;
       Vec2 s{dot(rel, u), sg * cross(u, rel)};
       if (s.y > 0) s.y = 0;  // round-off: the source is never on the entered side
-      Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label, w.origin};
+      Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label, w.origin, w.xi};
       push_window(child);
     }
   }

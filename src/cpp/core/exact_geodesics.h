@@ -1,4 +1,5 @@
-// Exact polyhedral geodesic distances by window propagation (continuous Dijkstra):
+// Exact polyhedral geodesic distances by window propagation (continuous Dijkstra), and an
+// approximate mode with a guaranteed relative error bound (window merging):
 // Chen–Han windows without intersections (Xin & Wang 2009, "ICH"), ordered by their minimum
 // distance, pruned by the vertex filter and by the "one angle" rule at each face's apex, with
 // pseudo-sources at saddle and boundary vertices (Mitchell, Mount & Papadimitriou 1987;
@@ -24,6 +25,10 @@ struct ExactOptions {
   const double* positions = nullptr;  // (n, 3) matching the edge lengths: prunes windows for targets
   std::vector<double> target_upper;   // optional, per target: a known path length (upper bound)
   std::int64_t max_windows = 0;   // 0: 400 × n_faces; beyond, std::runtime_error (never hang)
+  // > 0: the approximate mode — overlapping or abutting windows on one half-edge merge into one
+  // with a virtual source (Surazhsky et al. 2005, §4) while their carried error bound ξ stays
+  // ≤ epsilon/(1+epsilon) × the window's distance, so every result is within epsilon relative.
+  double epsilon = 0;
 };
 
 struct ExactResult {
@@ -31,6 +36,7 @@ struct ExactResult {
   std::vector<index_t> label;
   std::int64_t windows = 0;      // windows propagated
   std::int64_t max_queue = 0;    // peak queue size
+  std::int64_t merges = 0;       // window merges (approximate mode)
   // Per vertex, how its shortest path arrives (for `exact_path`): the face and the direction back
   // along the path (angle in the frame of the face's half-edge leaving the vertex), the distance at
   // the path's last bend and that bend's vertex (-1: the source point).

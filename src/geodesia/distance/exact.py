@@ -35,6 +35,12 @@ class ExactSolver:
         bad edge). Zero-area faces are crossed as slits (folded ones, whose apex lies beyond the
         long side, are not: `GeodesiaWarning`). Bow-tie vertices connect their fans. Boundaries,
         several components and unreferenced vertices (inf) are fine.
+    epsilon : float, optional
+        0 (default): exact. In (0, 1): the approximate mode — windows of one edge merge into one
+        lit by a virtual source (Surazhsky et al. 2005, §4) while the error bound each window
+        carries stays below ε/(1+ε) of its distance, so every distance is within ``epsilon``
+        relative of the exact one (|d − d*| ≤ ε·d*, either side). Fewer windows, faster.
+        ``solver.last_merges`` counts the merges of the last query; `path_to` needs ε = 0.
     max_windows : int, optional
         Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
         numerical failure can never hang.
@@ -54,9 +60,11 @@ class ExactSolver:
     True
     """
 
-    def __init__(self, mesh: TriangleMesh, *, max_windows: int | None = None):
+    def __init__(self, mesh: TriangleMesh, *, epsilon: float = 0.0, max_windows: int | None = None):
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"ExactSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
+        if not (isinstance(epsilon, (int, float, np.floating)) and 0 <= float(epsilon) < 1):
+            raise InputError(f"ExactSolver: epsilon must be a number in [0, 1); got {epsilon!r}")
         mesh.require_manifold("ExactSolver") if len(mesh.nonmanifold_edges) else None
         if len(mesh.inconsistent_edges):
             e = int(mesh.inconsistent_edges[0])
@@ -68,7 +76,9 @@ class ExactSolver:
             warnings.warn(f"ExactSolver: {self._em.n_degenerate} folded zero-area face(s) are not crossed by "
                           "shortest paths; distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
         self._max_windows = 0 if max_windows is None else int(max_windows)
+        self.epsilon = float(epsilon)
         self.last_windows = 0
+        self.last_merges = 0
         self._last = None
         self._graph = None
 
@@ -98,11 +108,13 @@ class ExactSolver:
         sp = _surface(self.mesh, pts, keep)
         try:
             positions, upper = self._target_bounds(pts, target_vertices)
-            dist, label, windows, _, *arrival = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
-                                                              self._max_windows, positions, upper)
+            dist, label, windows, _, *arrival, merges = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
+                                                                      self._max_windows, positions, upper,
+                                                                      self.epsilon)
         except RuntimeError as exc:
             raise SolverError(f"{where}: {exc}") from None
         self.last_windows = int(windows)
+        self.last_merges = int(merges)
         for v in lonely:
             dist[v] = 0.0
         self._last = (pts, dist.copy(), arrival)
@@ -152,7 +164,7 @@ class ExactSolver:
             positions, upper = self._target_bounds(here, targets)
             try:
                 d_p, *_ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]), np.zeros(1, np.int32),
-                                       np.inf, targets, self._max_windows, positions, upper)
+                                       np.inf, targets, self._max_windows, positions, upper, self.epsilon)
             except RuntimeError as exc:
                 raise SolverError(f"{where}: {exc}") from None
             best = float(d_p[src_vertices].min()) if len(src_vertices) else np.inf
@@ -175,6 +187,9 @@ class ExactSolver:
         the in-face segment (an upper bound there). Call `distance` or `propagate` first.
         """
         where = "ExactSolver.path_to"
+        if self.epsilon > 0:
+            raise InputError(f"{where}: exact paths need epsilon=0 (merged windows have virtual sources); "
+                             f"this solver has epsilon={self.epsilon}")
         if self._last is None:
             raise InputError(f"{where}: call distance() or propagate() first")
         pts, dist, arrival = self._last
