@@ -16,6 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import examples
+from ._progress import progress_bar
 from .distance import SOLVERS, distance
 from .errors import GeodesiaError, GeodesiaWarning
 from .io import load, save, save_field
@@ -127,11 +128,26 @@ def _report(args: argparse.Namespace, text: str, facts: dict) -> None:
     print(json.dumps(facts) if getattr(args, "json", False) else text)
 
 
+def _epsilon_option(args: argparse.Namespace) -> dict:
+    """``--epsilon`` (the exact solver's approximate mode) as a solver option."""
+    if args.epsilon is None:
+        return {}
+    if args.method != "exact":
+        raise GeodesiaError(f"--epsilon is an option of --method exact, not {args.method}")
+    return {"epsilon": args.epsilon}
+
+
+def _show_progress(args: argparse.Namespace) -> bool:
+    """--progress / --no-progress; by default on when stderr is a terminal."""
+    return sys.stderr.isatty() if args.progress is None else bool(args.progress)
+
+
 def _cmd_distance(args: argparse.Namespace) -> int:
     mesh = _load_quietly(args.mesh)
     sources = _parse_sources(args)
     t0 = time.perf_counter()
     options = {} if args.max_distance is None else {"max_distance": args.max_distance}
+    options.update(_epsilon_option(args))
     d = distance(mesh, sources, method=args.method, **options)
     seconds = time.perf_counter() - t0
     if args.output:
@@ -185,7 +201,8 @@ def _cmd_remesh(args: argparse.Namespace) -> int:
 
     mesh = _load_quietly(args.mesh)
     t0 = time.perf_counter()
-    result = geodesic_remesh(mesh, args.n, method=args.method, density="curvature" if args.adaptive else None)
+    result = geodesic_remesh(mesh, args.n, method=args.method, density="curvature" if args.adaptive else None,
+                             progress=_show_progress(args))
     seconds = time.perf_counter() - t0
     out = result.mesh
     save(args.output, out)
@@ -203,13 +220,19 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     mesh = _DEMO_MESHES[args.mesh]()
     exact = mesh.analytic_distance(0)
     rows = []
-    for method in sorted(SOLVERS) if args.methods is None else args.methods.split(","):
-        t0 = time.perf_counter()
-        d = distance(mesh, 0, method=method)
-        seconds = time.perf_counter() - t0
-        ok = np.isfinite(exact) & np.isfinite(d)
-        rows.append({"method": method, "seconds": seconds,
-                     "mean_error": float(np.mean(np.abs(d[ok] - exact[ok])) / max(float(np.max(exact[ok])), 1e-300))})
+    methods = sorted(SOLVERS) if args.methods is None else args.methods.split(",")
+    unknown = sorted(set(methods) - set(SOLVERS))
+    if unknown:
+        raise GeodesiaError(f"unknown method(s) {', '.join(unknown)}; available: {', '.join(sorted(SOLVERS))}")
+    with progress_bar(len(methods), "methods", _show_progress(args)) as bar:
+        for method in methods:
+            t0 = time.perf_counter()
+            d = distance(mesh, 0, method=method)
+            seconds = time.perf_counter() - t0
+            ok = np.isfinite(exact) & np.isfinite(d)
+            rows.append({"method": method, "seconds": seconds,
+                         "mean_error": float(np.mean(np.abs(d[ok] - exact[ok])) / max(float(np.max(exact[ok])), 1e-300))})
+            bar.update(1)
     if args.json:
         print(json.dumps({"mesh": args.mesh, "n_vertices": mesh.n_vertices, "results": rows}))
     else:
@@ -228,7 +251,7 @@ def _cmd_pairwise(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     D = pairwise_distances(mesh, sources, method=args.method, out=out, chunk=args.chunk, workers=args.workers,
                            max_distance=args.max_distance, client="local" if args.dask else None,
-                           progress=args.dask)
+                           progress=_show_progress(args), **_epsilon_option(args))
     seconds = time.perf_counter() - t0
     shape = D.shape
     print(f"{args.mesh}: {shape[0]} x {shape[1]} distances ({args.method}) in {seconds:.2f} s")
@@ -254,7 +277,7 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     sources = [int(x) for x in args.sources.split(",")]
     t0 = time.perf_counter()
     result = batch_distances(paths, sources=sources, method=args.method, out=args.output, client="local",
-                             workers=args.workers, progress=True)
+                             workers=args.workers, progress=_show_progress(args))
     seconds = time.perf_counter() - t0
     print(f"{len(result['results'])} of {len(paths)} meshes done ({args.method}, {len(sources)} sources) "
           f"in {seconds:.1f} s")
@@ -312,6 +335,11 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_progress_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="a progress bar on stderr (default: when stderr is a terminal)")
+
+
 def _add_source_options(p: argparse.ArgumentParser) -> None:
     """--source / --source-point, read by `_parse_sources`."""
     p.add_argument("--source", "-s", action="append", metavar="SOURCE",
@@ -346,6 +374,7 @@ run "geodesia COMMAND --help" for each command's options.""")
     _add_source_options(p)
     p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
     p.add_argument("--max-distance", type=float, default=None)
+    p.add_argument("--epsilon", type=float, default=None, help="with -m exact: the approximate mode, within this relative error")
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_distance)
@@ -376,6 +405,7 @@ run "geodesia COMMAND --help" for each command's options.""")
     p.add_argument("--adaptive", action="store_true", help="denser where the mean curvature is high")
     p.add_argument("--output", "-o", required=True, help="output mesh (.obj, .off, .ply, .stl, ...)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    _add_progress_option(p)
     p.set_defaults(run=_cmd_remesh)
 
     p = sub.add_parser("bench", help="time every distance method on a built-in mesh with a known answer")
@@ -383,6 +413,7 @@ run "geodesia COMMAND --help" for each command's options.""")
                    help="a built-in mesh with an analytic distance")
     p.add_argument("--methods", default=None, help="comma-separated (default: all)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    _add_progress_option(p)
     p.set_defaults(run=_cmd_bench)
 
     p = sub.add_parser("pairwise", help="a distance matrix (sources x all vertices)")
@@ -394,6 +425,8 @@ run "geodesia COMMAND --help" for each command's options.""")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--output", "-o", help=".zarr (resumable), .npy, or .npz with --max-distance")
     p.add_argument("--dask", action="store_true", help="run on a dask LocalCluster of --workers processes")
+    p.add_argument("--epsilon", type=float, default=None, help="with -m exact: the approximate mode")
+    _add_progress_option(p)
     p.set_defaults(run=_cmd_pairwise)
 
     p = sub.add_parser("batch", help="distances on every mesh of a folder (dask; bad meshes are skipped)")
@@ -402,6 +435,7 @@ run "geodesia COMMAND --help" for each command's options.""")
     p.add_argument("--method", "-m", default="fast_marching", choices=sorted(SOLVERS))
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--output", "-o", help="a .zarr store: one group per mesh with its metadata")
+    _add_progress_option(p)
     p.set_defaults(run=_cmd_batch)
 
     p = sub.add_parser("demo", help="run on a built-in example mesh and write a field and pictures")

@@ -19,6 +19,7 @@ import scipy.sparse as sp
 
 from .apps._solvers import make_solver, supports_max_distance
 from ._memory import require_memory
+from ._progress import progress_bar
 from .errors import GeodesiaWarning, InputError
 from .mesh import TriangleMesh
 
@@ -61,7 +62,9 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
         ``distributed.Client`` (any cluster: every worker must reach ``out``), or ``"local"`` for a
         ``LocalCluster`` of ``workers`` single-threaded processes started for this call. Each worker
         process builds the solver once and reuses it; with ``out`` the workers write their blocks
-        straight into the store. ``progress``: a progress bar (dask's) while tasks run.
+        straight into the store.
+    progress : a progress bar on stderr over the source rows (tqdm when installed, else a
+        one-line counter; dask's own bar with ``client``).
 
     Memory: the dense matrix (or one chunk × targets block per worker when writing to Zarr), plus
     one solver per thread pool or worker process.
@@ -96,12 +99,15 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
 
     threads = 1 if hasattr(solver, "distance_batch") else workers
     if out is not None:
-        return _to_zarr(out, blocks, run_block, (len(src), len(tgt)), chunk, dtype, threads, symmetrize)
+        return _to_zarr(out, blocks, run_block, (len(src), len(tgt)), chunk, dtype, threads, symmetrize, progress)
     if limit is None:  # the dense matrix (and its float64 blocks) must fit
         require_memory(len(src) * len(tgt) * (8 + np.dtype(dtype).itemsize), where,
                        f"a dense {len(src)} x {len(tgt)} matrix", "pass out= (a Zarr store) or max_distance=")
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        parts = list(pool.map(lambda b: run_block(b[1]), blocks))
+    with ThreadPoolExecutor(max_workers=threads) as pool, progress_bar(len(src), "source rows", progress) as bar:
+        parts = []
+        for (_, rows), part in zip(blocks, pool.map(lambda b: run_block(b[1]), blocks)):
+            parts.append(part)
+            bar.update(len(rows))
     if limit is not None:
         return sparse_from_blocks([finite_entries(P, k) for (k, _), P in zip(blocks, parts)],
                                   (len(src), len(tgt)), symmetrize)
@@ -175,13 +181,15 @@ def open_store(out: Any, shape, chunk: int, dtype, symmetrize):
     return z
 
 
-def _to_zarr(out: Any, blocks, run_block, shape, chunk: int, dtype, threads: int, symmetrize):
+def _to_zarr(out: Any, blocks, run_block, shape, chunk: int, dtype, threads: int, symmetrize, progress: bool = False):
     z = open_store(out, shape, chunk, dtype, symmetrize)
     done = set(z.attrs.get("done", []))
     todo = [(k, rows) for k, rows in blocks if k not in done]
-    with ThreadPoolExecutor(max_workers=threads) as pool:
+    with ThreadPoolExecutor(max_workers=threads) as pool, \
+            progress_bar(sum(len(rows) for _, rows in todo), "source rows", progress) as bar:
         for k, block in zip([k for k, _ in todo], pool.map(lambda b: run_block(b[1]), todo)):
             z[k:k + len(block)] = block.astype(dtype, copy=False)
             done.add(k)
             z.attrs["done"] = sorted(done)  # recorded after the write: a kill never marks a half block
+            bar.update(len(block))
     return z

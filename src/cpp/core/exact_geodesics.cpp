@@ -93,7 +93,15 @@ bool merge_windows(const Window& a, const Window& b, double abut, double eps, Wi
   const bool a_left = a.b0 < b.b0 || (a.b0 == b.b0 && a.b1 <= b.b1);
   const Window& L = a_left ? a : b;
   const Window& R = a_left ? b : a;
-  if (R.b0 > L.b1 + abut || !(R.b1 > L.b1) || !(R.b0 > L.b0)) return false;  // a gap, or one inside the other
+  if (R.b0 > L.b1 + abut) return false;  // a gap
+  // The same source (one pseudo-source's fan split by an apex and met again): the union is exact.
+  const double same = 1e-2 * abut;  // 1e-12 of the edge
+  if (L.origin == R.origin && L.sigma == R.sigma && std::abs(L.s.x - R.s.x) <= same && std::abs(L.s.y - R.s.y) <= same) {
+    out = L;
+    out.b1 = std::max(L.b1, R.b1), out.xi = std::max(L.xi, R.xi);
+    return true;
+  }
+  if (!(eps > 0) || !(R.b1 > L.b1) || !(R.b0 > L.b0)) return false;  // one inside the other
   // The junction: L owns [L.b0, x*], R owns [x*, R.b1].
   double junction = L.b1;
   if (R.b0 < L.b1) {
@@ -283,7 +291,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
   // pool) so that a new window can merge with them; a merged-away window stays in the queue as
   // dead until popped.
-  std::vector<std::int64_t> pending_head(approximate ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
+  const bool merging = approximate;  // (same-source unions alone do not pay for the lists in exact mode)
+  std::vector<std::int64_t> pending_head(merging ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
   std::vector<char> alive;
 
   auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
@@ -379,7 +388,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     if (!(w.b1 - w.b0 > tol * l)) return;
     double key = window_min(w);
     if (key - w.xi > R || dominated(w) || useless_for_targets(w, key)) return;
-    if (approximate) {  // merge with waiting windows of this half-edge while the bound allows
+    if (merging) {  // merge with waiting windows of this half-edge while the bound allows
       // The two most recent only (the list is newest first): neighbours on the front arrive together.
       for (bool merged = true; merged;) {
         merged = false;
@@ -404,9 +413,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     } else {
       id = static_cast<std::int64_t>(pool.size());
       pool.push_back(w);
-      if (approximate) pending_next.push_back(-1), pending_prev.push_back(-1), alive.push_back(1);
+      if (merging) pending_next.push_back(-1), pending_prev.push_back(-1), alive.push_back(1);
     }
-    if (approximate) {
+    if (merging) {
       alive[id] = 1;
       pending_prev[id] = -1, pending_next[id] = pending_head[w.half_edge];
       if (pending_next[id] >= 0) pending_prev[pending_next[id]] = id;
@@ -571,12 +580,12 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       emit_fan(v);
       continue;
     }
-    if (approximate && !alive[id]) {  // merged into another window
+    if (merging && !alive[id]) {  // merged into another window
       free_ids.push_back(id);
       continue;
     }
     const Window w = pool[id];
-    if (approximate) unlink(id);
+    if (merging) unlink(id);
     free_ids.push_back(id);
     if (key - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since

@@ -11,6 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from .._progress import progress_bar
 from ..errors import GeodesiaWarning, InputError, MeshError, SolverError
 from ..mesh import TriangleMesh
 from ._solvers import make_solver
@@ -38,7 +39,8 @@ class RemeshResult:
 
 
 def geodesic_remesh(mesh: TriangleMesh, n: int, *, method: str = "fast_marching", density: Any = None,
-                    seed: int = 0, max_added: int | None = None, delaunay_flips: bool = True) -> RemeshResult:
+                    seed: int = 0, max_added: int | None = None, delaunay_flips: bool = True,
+                    progress: bool = False) -> RemeshResult:
     """Remesh with ``n`` (or a few more) geodesically well-spread vertices.
 
     ``n`` farthest point samples (under the metric ``density`` W(x): None for uniform, a per-vertex
@@ -58,7 +60,7 @@ def geodesic_remesh(mesh: TriangleMesh, n: int, *, method: str = "fast_marching"
     get the other diagonal; ``delaunay_flips`` (default) then flips every edge whose opposite
     angles sum to more than π (the output's intrinsic Delaunay triangulation, kept only when it is
     still a valid mesh of the same vertices): on a plane the result is the Delaunay triangulation
-    of the samples.
+    of the samples. ``progress``: a progress bar on stderr over the samples (and the added ones).
     """
     where = "geodesic_remesh"
     if not isinstance(mesh, TriangleMesh):
@@ -78,13 +80,18 @@ def geodesic_remesh(mesh: TriangleMesh, n: int, *, method: str = "fast_marching"
         options["edge_lengths"] = weighted_edge_lengths(mesh, weights, where, "density")
     sampler = FarthestSampler(make_solver(mesh, method, where, **options), mesh)
     return remesh_from_sampler(mesh, sampler, n, seed=seed, max_added=max_added, delaunay_flips=delaunay_flips,
-                               where=where)
+                               where=where, progress=progress)
 
 
 def remesh_from_sampler(mesh: TriangleMesh, sampler: FarthestSampler, n: int, *, seed: int = 0,
                         max_added: int | None = None, delaunay_flips: bool = True,
-                        where: str = "geodesic_remesh") -> RemeshResult:
+                        where: str = "geodesic_remesh", progress: bool = False) -> RemeshResult:
     """The remeshing loop on any distance (the sampler's solver): sample, check, fix, dualise."""
+    with progress_bar(n, "samples", progress) as bar:
+        return _remesh_loop(mesh, sampler, n, seed, max_added, delaunay_flips, where, bar)
+
+
+def _remesh_loop(mesh, sampler, n, seed, max_added, delaunay_flips, where, bar) -> RemeshResult:
     referenced = np.asarray(mesh.vertex_components) >= 0
     boundary = np.flatnonzero(np.asarray(mesh.is_boundary_vertex) & referenced)
     if len(boundary):
@@ -92,9 +99,11 @@ def remesh_from_sampler(mesh: TriangleMesh, sampler: FarthestSampler, n: int, *,
     else:
         start = int(np.random.default_rng(seed).choice(np.flatnonzero(referenced)))
     sampler.add(start)
+    bar.update(1)
     while len(sampler.samples) < n:
         far, radius = sampler.farthest()
         sampler.add(far, radius)
+        bar.update(1)
     cap = (2 * n + 100) if max_added is None else int(max_added)
     checks = _CellChecks(mesh)
     for added in range(cap + 1):
@@ -114,6 +123,8 @@ def remesh_from_sampler(mesh: TriangleMesh, sampler: FarthestSampler, n: int, *,
         if added == cap:
             break
         sampler.add(int(fix), sampler.farthest()[1])
+        bar.total += 1  # a topology fix: one more sample than asked
+        bar.update(1)
     raise SolverError(f"{where}: no valid Delaunay triangulation after {cap} extra samples; ask for more samples")
 
 
