@@ -56,21 +56,36 @@ def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, metric: Any = None,
     path = [p.copy()]
     lo, hi = np.zeros(u.ndim), np.array(u.shape) - 1.0
     floor = np.min(filled)
+    near = np.inf  # the U still to descend when a seed is within `tol` cells, at the local rate
+    offsets = np.array([o for o in np.ndindex(*(3,) * u.ndim) if any(c != 1 for c in o)], dtype=np.float64) - 1
     for _ in range(limit):
         d1 = direction(p)
         if d1 is None:
             break
         mid = np.clip(p + step * d1, lo, hi)
         d2 = direction(mid)
-        nxt = np.clip(p + step * (d1 + (d2 if d2 is not None else d1)) / 2, lo, hi)
-        if value(nxt) >= value(p):  # no more descent: at a seed (or stuck)
+        # Heun's step; in a narrow valley of U (a thin tube) it can overshoot, so fall back to
+        # shorter Euler steps before deciding that the descent has ended.
+        trials = [p + step * (d1 + (d2 if d2 is not None else d1)) / 2] + [p + h * step * d1 for h in (1, 0.5, 0.25)]
+        # Last resort where the interpolated gradient misleads (the closed end of a tube, with a
+        # costly region beyond): the lowest neighbouring node.
+        trials.append(np.rint(p) + offsets[np.argmin([value(np.clip(np.rint(p) + o, lo, hi)) for o in offsets])])
+        for nxt in trials:
+            nxt = np.clip(nxt, lo, hi)
+            drop = value(p) - value(nxt)
+            if drop > 0:
+                break
+        if drop <= 0:  # no more descent: at a seed (or stuck)
             break
         p = nxt
         path.append(p.copy())
-        if value(p) - floor <= tol * float(np.min(sp)) * np.max(u[finite] > 0):
+        # Stop within `tol` cells of a seed: what is left is below the U lost over that many cells
+        # at the current rate (in U's units, whatever the cost's scale).
+        near = tol / step * drop
+        if value(p) - floor <= near:
             break
     out = np.array(path)
-    if value(out[-1]) - floor > 4 * step * float(np.max(sp)) + 1e-12 and len(out) >= limit:
+    if len(out) > limit and value(out[-1]) - floor > 4 * near:
         raise SolverError("grid.geodesic_path: the descent did not reach a seed")
     return out
 
