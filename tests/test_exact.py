@@ -292,3 +292,45 @@ def test_distance_at_surface_points():
     assert np.abs(d - great).max() < 5e-3
     with pytest.raises(gd.InputError, match="first"):
         gd.ExactSolver(sphere).distance_at([0])
+
+
+@pytest.mark.parametrize("make", [lambda: gd.examples.plane_grid(20, 20, jitter=0.3, seed=1),
+                                  lambda: gd.examples.cylinder(32, 9), lambda: gd.examples.plane_with_hole(26)])
+def test_face_point_targets_get_exact_paths(make):
+    m = make()
+    solver = gd.ExactSolver(m)
+    rng = np.random.default_rng(7)
+    for src in (0, m.n_vertices // 2):
+        solver.distance(src)
+        for f in rng.choice(m.n_faces, 5, replace=False):
+            b = rng.dirichlet([2, 2, 2])
+            point = gd.SurfacePoint(int(f), b)
+            path = solver.path_to(point)
+            truth = solver.distance_at(point)[0]  # exact by symmetry (vertex sources)
+            assert path.length == pytest.approx(truth, rel=1e-11)
+            assert path.points[0] == pytest.approx(m.vertices[src], abs=1e-12)
+            assert path.points[-1] == pytest.approx(b @ m.vertices[m.faces[f]], abs=1e-12)
+    if m.analytic_is_exact:  # and the closed form itself
+        solver.distance(0)
+        point = gd.SurfacePoint(m.n_faces // 2, [0.2, 0.3, 0.5])
+        corners = m.faces[m.n_faces // 2]
+        truth = m.analytic_distance(0)[corners]
+        path = solver.path_to(point)
+        # The analytic distance is piecewise-smooth: bracket by the corners plus the in-face legs.
+        legs = np.linalg.norm(m.vertices[corners] - np.array([0.2, 0.3, 0.5]) @ m.vertices[corners], axis=1)
+        assert np.max(truth - legs) - 1e-12 <= path.length <= np.min(truth + legs) + 1e-12
+
+
+def test_face_point_target_with_a_face_point_source_is_an_upper_bound():
+    m = gd.examples.plane_grid(15, 15, jitter=0.2, seed=3)
+    src = gd.SurfacePoint(40, [0.3, 0.3, 0.4])
+    solver = gd.ExactSolver(m)
+    solver.distance(src)
+    s_xyz = np.array([0.3, 0.3, 0.4]) @ m.vertices[m.faces[40]]
+    same = solver.path_to(gd.SurfacePoint(40, [0.6, 0.2, 0.2]))  # the same face: the straight segment
+    assert same.length == pytest.approx(np.linalg.norm(np.array([0.6, 0.2, 0.2]) @ m.vertices[m.faces[40]] - s_xyz))
+    far = solver.path_to(gd.SurfacePoint(300, [0.2, 0.5, 0.3]))
+    t_xyz = np.array([0.2, 0.5, 0.3]) @ m.vertices[m.faces[300]]
+    straight = np.linalg.norm(t_xyz - s_xyz)  # the plane: the exact distance
+    assert straight - 1e-12 <= far.length <= straight * 1.1  # through a corner of the source face
+    assert far.points[0] == pytest.approx(s_xyz, abs=1e-12) and far.points[-1] == pytest.approx(t_xyz, abs=1e-12)

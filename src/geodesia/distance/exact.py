@@ -179,12 +179,16 @@ class ExactSolver:
         return out
 
     def path_to(self, target: Any) -> Path:
-        """The exact shortest path from the last query's sources to a vertex ``target``.
+        """The exact shortest path from the last query's sources to ``target`` (a vertex or a
+        face point).
 
-        From the target it walks straight back along the recorded arrival direction (a
+        From a vertex it walks straight back along the recorded arrival direction (a
         straightest-geodesic trace, straight in the unfolding) to the path's last bend — a saddle
-        or boundary vertex — and on to the source. A face-point target uses its best corner plus
-        the in-face segment (an upper bound there). Call `distance` or `propagate` first.
+        or boundary vertex — and on to the source. A face-point target p is answered by symmetry,
+        as `distance_at` does: one propagation from p, stopped once the sources' vertices are
+        final, and the path from p to the nearest of them, reversed (exact for vertex sources;
+        with face-point sources, through their face's best corner — an upper bound). Call
+        `distance` or `propagate` first.
         """
         where = "ExactSolver.path_to"
         if self.epsilon > 0:
@@ -196,21 +200,53 @@ class ExactSolver:
         dst = as_points(self.mesh, target, where, name="target")
         if len(dst) != 1:
             raise InputError(f"{where}: give one target")
-        tail = None
+        vertices = np.ascontiguousarray(self.mesh.vertices)
         if dst.is_vertex[0]:
             v = int(dst.vertex[0])
-        else:
-            corners = self.mesh.faces[dst.face[0]]
-            p = dst.positions(self.mesh)[0]
-            v = int(corners[np.argmin(dist[corners] + np.linalg.norm(self.mesh.vertices[corners] - p, axis=1))])
-            tail = (int(dst.face[0]), dst.bary[0])
-        if not np.isfinite(dist[v]):
+            if not np.isfinite(dist[v]):
+                raise InputError(f"{where}: the target is not reachable from the sources")
+            faces, bary = self._em.path(vertices, dist, *arrival, v)
+            return Path.on_surface(self.mesh, SurfacePoints(faces[::-1], bary[::-1]))
+        return self._path_from_face_point(pts, dist, arrival, dst, where)
+
+    def _path_from_face_point(self, pts, dist, arrival, dst, where: str) -> Path:
+        f, b = int(dst.face[0]), dst.bary[0]
+        p = b @ self.mesh.vertices[self.mesh.faces[f]]
+        src_vertices = np.unique(pts.vertex[pts.is_vertex]).astype(np.int64)
+        offsets = self.mesh.connectivity.vertex_face_offsets
+        src_vertices = src_vertices[offsets[src_vertices] < offsets[src_vertices + 1]]
+        face_sources = [(int(g), bs) for g, bs, v in zip(pts.face, pts.bary, pts.vertex) if v < 0]
+        corners = np.unique(np.concatenate([self.mesh.faces[g] for g, _ in face_sources])) if face_sources else \
+            np.zeros(0, np.int64)
+        targets = np.unique(np.concatenate([src_vertices, corners])).astype(np.int64)
+        here = type(dst)(np.array([-1]), np.array([f]), b[None])
+        positions, upper = self._target_bounds(here, targets)
+        try:
+            d_p, _, _, _, *back, _ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]),
+                                                  np.zeros(1, np.int32), np.inf, targets, self._max_windows,
+                                                  positions, upper, 0.0)
+        except RuntimeError as exc:
+            raise SolverError(f"{where}: {exc}") from None
+        # The best way in: a source vertex, or a face-point source through one of its corners.
+        best, via, tail = np.inf, -1, None
+        for v in src_vertices:
+            if d_p[v] < best:
+                best, via, tail = float(d_p[v]), int(v), None
+        for g, bs in face_sources:
+            s_pos = bs @ self.mesh.vertices[self.mesh.faces[g]]
+            if g == f and np.linalg.norm(p - s_pos) < best:  # the same face: the straight segment
+                best, via, tail = float(np.linalg.norm(p - s_pos)), -1, (g, bs)
+            for c in self.mesh.faces[g]:
+                value = float(d_p[c] + np.linalg.norm(self.mesh.vertices[c] - s_pos))
+                if value < best:
+                    best, via, tail = value, int(c), (g, bs)
+        if not np.isfinite(best):
             raise InputError(f"{where}: the target is not reachable from the sources")
-        faces, bary = self._em.path(np.ascontiguousarray(self.mesh.vertices), dist, *arrival, v)
-        faces, bary = faces[::-1], bary[::-1]
-        if tail is not None:
-            faces = np.concatenate([faces, [tail[0]]])
-            bary = np.vstack([bary, tail[1]])
+        if via < 0:  # source and target share a face
+            return Path.on_surface(self.mesh, SurfacePoints(np.array([tail[0], f]), np.vstack([tail[1], b])))
+        faces, bary = self._em.path(np.ascontiguousarray(self.mesh.vertices), d_p, *back, via)  # via → p
+        if tail is not None:  # from the face-point source into its corner `via`
+            faces, bary = np.concatenate([[tail[0]], faces]), np.vstack([tail[1], bary])
         return Path.on_surface(self.mesh, SurfacePoints(faces, bary))
 
 
