@@ -54,7 +54,13 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
   GridResult r;
   r.distance.assign(n, kInf);
   r.label.assign(n, -1);
-  std::vector<std::uint8_t> state(n, 0), frozen(n, 0);  // 0 far, 1 front, 2 computed
+  // One byte per node (one cache line touched per neighbour): the state in the low bits (0 far,
+  // 1 front, 2 computed), then "frozen" (an exact seed value) and "blocked" (an obstacle).
+  constexpr std::uint8_t kState = 3, kComputed = 2, kFront = 1, kFrozen = 4, kBlocked = 8;
+  std::vector<std::uint8_t> flags(n, 0);
+  if (o.mask)
+    for (std::int64_t i = 0; i < n; ++i) flags[i] = o.mask[i] ? kBlocked : 0;
+  auto computed = [&](std::int64_t i) { return (flags[i] & kState) == kComputed; };
   IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
   GEODESIA_REQUIRE(!o.heuristic || (o.targets.size() == 1 && o.targets[0] >= 0 && o.targets[0] < n),
                    "the A* heuristic needs exactly one target inside the grid");
@@ -118,8 +124,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
           if (u < r.distance[lin] && u <= o.max_distance) {
             r.distance[lin] = u;
             r.label[lin] = s.label;
-            frozen[lin] = 1;
-            state[lin] = 1;
+            flags[lin] = static_cast<std::uint8_t>((flags[lin] & ~kState) | kFrozen | kFront);
             heap.push_or_decrease(static_cast<std::int32_t>(lin), u + bound(lin));
           }
         }
@@ -137,22 +142,28 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
 
   const double h2inv[3] = {1 / (o.spacing[0] * o.spacing[0]), 1 / (o.spacing[1] * o.spacing[1]),
                            1 / (o.spacing[2] * o.spacing[2])};
-  auto coord = [&](std::int64_t i, int k) { return (i / stride[k]) % o.shape[k]; };
-  // First-order value of node i from its Computed neighbours; also the label of the best support.
-  auto first_order = [&](std::int64_t i, std::int32_t* label) {
+  // Grid coordinates of node i (divisions are costly: done once per accepted node, and the
+  // neighbours' coordinates derived from them).
+  auto coords = [&](std::int64_t i, std::int64_t* x) {
+    for (int k = 0; k < d; ++k) x[k] = (i / stride[k]) % o.shape[k];
+  };
+  // First-order value of node i (coordinates xi) from its Computed neighbours; also the label of
+  // the best support.
+  auto first_order = [&](std::int64_t i, const std::int64_t* xi, std::int32_t* label) {
     double w[3], c[3];
     int m = 0;
     double best = kInf;
     std::int32_t lab = -1;
     for (int k = 0; k < d; ++k) {
-      const std::int64_t x = coord(i, k);
+      const std::int64_t x = xi[k];
       double v = kInf;
       for (int side = -1; side <= 1; side += 2) {
         const std::int64_t y = x + side;
         if (y < 0 || y >= o.shape[k]) continue;
         const std::int64_t j = i + side * stride[k];
-        if (state[j] == 2 && r.distance[j] < v) v = r.distance[j];
-        if (state[j] == 2 && r.distance[j] < best) best = r.distance[j], lab = r.label[j];
+        if (!computed(j)) continue;
+        if (r.distance[j] < v) v = r.distance[j];
+        if (r.distance[j] < best) best = r.distance[j], lab = r.label[j];
       }
       if (std::isfinite(v)) w[m] = v, c[m] = h2inv[k], ++m;
     }
@@ -161,24 +172,24 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
   };
   // Second-order value (Sethian's upwind differences) where two upwind nodes are Computed and
   // monotone; falls back to the first-order value when the quadratic misbehaves.
-  auto second_order = [&](std::int64_t i, double first) {
+  auto second_order = [&](std::int64_t i, const std::int64_t* xi, double first) {
     double w[3], c[3];
     int m = 0;
     double max_support = -kInf;
     for (int k = 0; k < d; ++k) {
-      const std::int64_t x = coord(i, k);
+      const std::int64_t x = xi[k];
       double v1 = kInf, v2 = kInf;
       for (int side = -1; side <= 1; side += 2) {
         const std::int64_t y = x + side;
         if (y < 0 || y >= o.shape[k]) continue;
         const std::int64_t j = i + side * stride[k];
-        if (state[j] != 2 || !(r.distance[j] < v1)) continue;
+        if (!computed(j) || !(r.distance[j] < v1)) continue;
         v1 = r.distance[j];
         v2 = kInf;
         const std::int64_t y2 = x + 2 * side;
         if (y2 >= 0 && y2 < o.shape[k]) {
           const std::int64_t j2 = i + 2 * side * stride[k];
-          if (state[j2] == 2 && r.distance[j2] <= v1) v2 = r.distance[j2];
+          if (computed(j2) && r.distance[j2] <= v1) v2 = r.distance[j2];
         }
       }
       if (!std::isfinite(v1)) continue;
@@ -201,30 +212,34 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
 
   while (!heap.empty()) {
     const std::int64_t i = heap.pop().second;
-    if (o.order == 2 && !frozen[i]) r.distance[i] = second_order(i, r.distance[i]);
-    state[i] = 2;
+    std::int64_t xi[3] = {0, 0, 0};
+    coords(i, xi);
+    if (o.order == 2 && !(flags[i] & kFrozen)) r.distance[i] = second_order(i, xi, r.distance[i]);
+    flags[i] = static_cast<std::uint8_t>((flags[i] & ~kState) | kComputed);
     ++r.accepted;
     if (!is_target.empty() && is_target[i] && --targets_left == 0) break;
     for (int k = 0; k < d; ++k) {
-      const std::int64_t x = coord(i, k);
+      const std::int64_t x = xi[k];
       for (int side = -1; side <= 1; side += 2) {
         const std::int64_t y = x + side;
         if (y < 0 || y >= o.shape[k]) continue;
         const std::int64_t j = i + side * stride[k];
-        if (state[j] == 2 || frozen[j] || blocked(j)) continue;
+        if (computed(j) || (flags[j] & (kFrozen | kBlocked))) continue;
         std::int32_t lab;
-        const double u = first_order(j, &lab);
+        std::int64_t xj[3] = {xi[0], xi[1], xi[2]};
+        xj[k] = y;
+        const double u = first_order(j, xj, &lab);
         if (u < r.distance[j] && u <= o.max_distance) {
           r.distance[j] = u;
           r.label[j] = lab;
-          state[j] = 1;
+          flags[j] = static_cast<std::uint8_t>((flags[j] & ~kState) | kFront);
           heap.push_or_decrease(static_cast<std::int32_t>(j), u + bound(j));
         }
       }
     }
   }
   for (std::int64_t i = 0; i < n; ++i)
-    if (state[i] != 2 || r.distance[i] > o.max_distance) r.distance[i] = kInf, r.label[i] = -1;
+    if (!computed(i) || r.distance[i] > o.max_distance) r.distance[i] = kInf, r.label[i] = -1;
   return r;
 }
 
