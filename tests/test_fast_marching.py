@@ -302,3 +302,16 @@ def test_virtual_source_robustness():
     assert gd.VirtualSourceSolver(lonely).distance(3).tolist() == [np.inf, np.inf, np.inf, 0.0]
     with pytest.raises(ValueError, match="out of range"):
         gd.VirtualSourceSolver(lonely)._vm.run(np.array([7], np.int32), np.zeros((1, 3)), np.zeros(1, np.int32), np.inf)
+
+
+def test_landmarks_sit_on_the_periphery_and_cut_a_far_query():
+    m = gd.examples.plane_grid(60, 60, jitter=0.3, seed=1)
+    index = gd.LandmarkIndex(m, 8)
+    centre = m.vertices.mean(axis=0)
+    radius = np.linalg.norm(m.vertices - centre, axis=1)
+    assert radius[index.landmarks[0]] > 0.99 * radius.max()  # the first landmark is a corner, not a random vertex
+    solver = gd.GraphSolver(m)
+    far = m.n_vertices - 1
+    full = solver.distance(0)[far]
+    d = solver.distance_between(0, far, heuristic=index)
+    assert d == full and solver.last_visited < 0.05 * m.n_vertices

@@ -67,7 +67,10 @@ class LandmarkIndex:
         rng = np.random.default_rng(seed)
         landmarks, fields = [], []
         for component, count in zip(big, share):
-            first = int(rng.choice(np.flatnonzero(labels == component)))
+            # Landmarks work best on the periphery (behind sources and targets): the first is the
+            # farthest vertex from a random one, which itself is not kept.
+            probe = solver.distance(int(rng.choice(np.flatnonzero(labels == component))))
+            first = int(np.argmax(np.where(np.isfinite(probe), probe, -1.0)))
             landmarks.append(first)
             fields.append(solver.distance(first))
             nearest = fields[-1].copy()
