@@ -555,6 +555,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   while (!queue.empty()) {
     const auto [key, id] = queue.top();
     queue.pop();
+    // The next window's record is a likely cache miss (the pool is reused in no order): start
+    // loading it while this one is processed.
+    if (!queue.empty() && queue.top().second >= 0) __builtin_prefetch(&pool[queue.top().second]);
     if (!is_target.empty() && (n_targets <= 8 || (++pops & 255) == 0)) {
       // Every target is final once the queue's minimum passes its distance.
       bool done = true;

@@ -14,7 +14,9 @@ inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
 inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
 inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+// sqrt(x² + y²), not std::hypot: the coordinates are mesh-scale (no overflow to guard against) and
+// hypot's careful scaling made it a sixth of the exact solver's time.
+inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
 // Third corner of a triangle on the left of the directed segment p -> r, at distances
 // dp from p and dr from r (law of cosines in the frame of p -> r).
