@@ -57,7 +57,7 @@ def clean(mesh: gd.TriangleMesh):
     return np.ascontiguousarray(mesh.vertices[used]), np.ascontiguousarray(remap[mesh.faces].astype(np.int64))
 
 
-def bench(name, mesh, repeat, n_batch):
+def bench(name, mesh, repeat, n_batch, backend="auto"):
     import potpourri3d as pp3d
 
     v, f = clean(mesh)
@@ -68,7 +68,7 @@ def bench(name, mesh, repeat, n_batch):
     rng = np.random.default_rng(0)
     batch = [int(x) for x in rng.integers(0, mesh.n_vertices, n_batch)]
     rows = []
-    t_pre_ours, t_pre_pp, ours, theirs = timed_pair(lambda: gd.HeatSolver(mesh), lambda: pp3d.MeshHeatMethodDistanceSolver(v, f), repeat)
+    t_pre_ours, t_pre_pp, ours, theirs = timed_pair(lambda: gd.HeatSolver(mesh, backend=backend), lambda: pp3d.MeshHeatMethodDistanceSolver(v, f), repeat)
     t_solve_ours, t_solve_pp, d_ours, d_pp = timed_pair(lambda: ours.distance(src), lambda: theirs.compute_distance(src), 3 * repeat)
     t0 = time.perf_counter()
     ours.distance_batch(batch)
@@ -108,8 +108,9 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--batch", type=int, default=100)
     parser.add_argument("--smoke", action="store_true")
+    parser.add_argument("--backend", default="auto", help="our factorisation backend (default: the first installed)")
     args = parser.parse_args()
-    print(machine(), "| backends:", ", ".join(gd.linalg.available_backends()))
+    print(machine(), "| backends:", ", ".join(gd.linalg.available_backends()), "| ours:", args.backend)
     if args.smoke:
         bench("icosphere(4)", gd.examples.icosphere(4), 1, 10)
         return
@@ -118,7 +119,7 @@ def main():
         if not mesh.is_manifold:  # potpourri3d and libigl need manifold input; ours is tested in tests/
             print(f"\n{path.name}: skipped (non-manifold: the peers cannot run)")
             continue
-        bench(path.name, mesh, args.repeat, args.batch)
+        bench(path.name, mesh, args.repeat, args.batch, args.backend)
 
 
 if __name__ == "__main__":

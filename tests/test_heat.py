@@ -180,3 +180,18 @@ def test_largest_shared_mesh_has_no_nan_and_inf_off_the_source_hemisphere():
     first = np.asarray(m.vertex_components) == m.vertex_components[0]
     assert np.all(np.isfinite(d[first])) and np.all(np.isinf(d[~first]))
     assert 60 < d[first].max() < 90  # exact max distance is 74.3 (PEERS.md)
+
+
+@pytest.mark.parametrize("backend", gd.linalg.available_backends())
+def test_every_backend_solves_batches_and_refuses_indefinite_matrices(backend):
+    import scipy.sparse as sp
+
+    A = sp.diags([4.0, 5.0, 6.0]) + sp.diags([1.0, 1.0], 1) + sp.diags([1.0, 1.0], -1)
+    f = gd.linalg.factorize(A.tocsc(), backend)
+    B = np.arange(6.0).reshape(3, 2)
+    np.testing.assert_allclose(A @ f.solve(B), B, atol=1e-12)
+    np.testing.assert_allclose(A @ f.solve(B[:, 0]), B[:, 0], atol=1e-12)
+    if backend in ("superlu", "pardiso"):
+        return  # LU backends factorise indefinite matrices too
+    with pytest.raises(gd.SolverError):
+        gd.linalg.factorize(sp.diags([1.0, -1.0, 2.0]).tocsc(), backend)

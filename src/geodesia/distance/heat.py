@@ -11,7 +11,6 @@ back-substitutions; `distance_batch` solves many queries with multi-column right
 from __future__ import annotations
 
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Sequence
 
 import numpy as np
@@ -19,7 +18,7 @@ import scipy.sparse as sp
 
 from .. import _core, operators
 from ..errors import GeodesiaWarning, InputError
-from ..linalg import factorize
+from ..linalg import factorize_many
 from ..mesh import TriangleMesh
 from ..points import PointSet, as_points
 from ..results import Path
@@ -128,8 +127,7 @@ class HeatSolver:
         if self.boundary != "neumann":
             matrices["dirichlet"] = heat[self._interior][:, self._interior]
         # Backends that release the GIL (SuperLU, CHOLMOD, PARDISO) factorise concurrently.
-        with ThreadPoolExecutor(max_workers=len(matrices)) as pool:
-            factors = dict(zip(matrices, pool.map(lambda a: factorize(a, backend), matrices.values())))
+        factors = dict(zip(matrices, factorize_many(list(matrices.values()), backend)))
         self._heat_neumann, self._poisson = factors["heat"], factors["poisson"]
         self._heat_dirichlet = factors.get("dirichlet")
         self.backend = self._heat_neumann.backend
