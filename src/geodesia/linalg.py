@@ -65,14 +65,17 @@ def factorize(a: sp.spmatrix, backend: str = "auto") -> Factor:
     return factorize_many([a], backend)[0]
 
 
+_HOLDS_GIL = ("cholespy", "cvxopt")  # (and serialised by their locks anyway)
+
+
 def factorize_many(matrices, backend: str = "auto") -> list[Factor]:
-    """Factorise each SPD matrix of ``matrices``, concurrently on threads (backends that release
-    the GIL gain from it)."""
+    """Factorise each SPD matrix of ``matrices``, concurrently on threads where the backend
+    releases the GIL (SuperLU, CHOLMOD, PARDISO)."""
     backend = _backend_name(backend)
     mats = [sp.csc_matrix(a, dtype=np.float64) for a in matrices]
     try:
-        if len(mats) == 1:
-            return [_FACTORIZERS[backend](mats[0], mats[0].shape[0])]
+        if len(mats) == 1 or backend in _HOLDS_GIL:  # threads would only add their start-up cost
+            return [_FACTORIZERS[backend](a, a.shape[0]) for a in mats]
         from concurrent.futures import ThreadPoolExecutor
 
         with ThreadPoolExecutor(max_workers=len(mats)) as pool:
