@@ -22,7 +22,9 @@ MESH_NAMES = ["spot.obj", "truck.obj", "fertility.off", "fandisk.obj", "face.obj
 # Seconds allowed per (method, mesh) on the 2-core reference machine, both queries together; about
 # 3x the measured worst (regularized and exact on the 147k-vertex macaque).
 TIME_LIMIT = {"graph": 5, "fast_marching": 5, "virtual_source": 5, "heat": 20, "exact": 40, "regularized": 90,
-              "flip": 40, "correction": 10}
+              "flip": 40, "correction": 10, "exact(epsilon=1e-3)": 40}
+# Solver variants run like the registered methods: name -> (method, constructor options).
+VARIANTS = {"exact(epsilon=1e-3)": ("exact", {"epsilon": 1e-3})}
 _meshes: dict = {}
 
 
@@ -45,16 +47,17 @@ def _sources(mesh):
 
 
 @pytest.mark.parametrize("name", MESH_NAMES)
-@pytest.mark.parametrize("method", sorted(SOLVERS))
+@pytest.mark.parametrize("method", sorted(SOLVERS) + sorted(VARIANTS))
 def test_distance_method_on_real_mesh(method, name):
     mesh = _mesh(name)
     comp, v, fp = _sources(mesh)
     same = comp == comp[v]
+    base, options = VARIANTS.get(method, (method, {}))
     t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gd.GeodesiaWarning)
-            solver = SOLVERS[method](mesh)
+            solver = SOLVERS[base](mesh, **options)
             fields = [solver.distance(v), solver.distance(fp)]
     except gd.GeodesiaError as exc:
         ROBUSTNESS[(method, name)] = type(exc).__name__
@@ -67,6 +70,10 @@ def test_distance_method_on_real_mesh(method, name):
         assert np.all(np.isfinite(d[same])), f"{method} on {name}: inf on the source's component"
         assert np.all(np.isinf(d[~same])), f"{method} on {name}: finite off the source's component"
     assert seconds < TIME_LIMIT[method], f"{method} on {name} took {seconds:.1f} s"
+    if "epsilon" in options:  # within its bound of the exact distances
+        exact = SOLVERS[base](mesh).distance(v)
+        ok = same & (exact > 0)
+        assert np.max(np.abs(fields[0][ok] - exact[ok]) / exact[ok]) <= options["epsilon"]
 
 
 @pytest.mark.parametrize("name", MESH_NAMES)
