@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -128,3 +130,16 @@ def test_all_pairs_guards(monkeypatch):
     monkeypatch.setattr(memory, "available_bytes", lambda: 1000)
     with pytest.raises(gd.InputError, match="GiB"):
         gd.RegularizedSolver(mesh).all_pairs()
+
+
+def test_all_pairs_adaptive_penalties_recover_from_a_poor_start():
+    m = gd.examples.icosphere(2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", gd.GeodesiaWarning)  # adaptive: converges, no cap warning
+        solver = gd.RegularizedSolver(m, alpha=0.01)
+        U = solver.all_pairs(rho=0.3, max_iterations=2500)
+    assert solver.last_iterations < 2500
+    np.testing.assert_array_equal(U, U.T)
+    fixed = gd.RegularizedSolver(m, alpha=0.01)
+    with pytest.warns(gd.GeodesiaWarning, match="max_iterations"):
+        fixed.all_pairs(rho=0.3, max_iterations=2500, adaptive=False)

@@ -246,13 +246,16 @@ class RegularizedSolver:
         self.last_iterations = it
         return u
 
-    def all_pairs(self, *, max_iterations: int = 3000, tol: float = 1e-3, rho: float = 3.0) -> np.ndarray:
+    def all_pairs(self, *, max_iterations: int = 3000, tol: float = 1e-3, rho: float = 3.0,
+                  adaptive: bool = True) -> np.ndarray:
         """(n, n) symmetric all-pairs regularised distances (Algorithm 2, symmetric all-pairs ADMM).
 
         Two copies X ≈ U and R ≈ Uᵀ of the matrix, each column an ADMM for one source against
         the Dirichlet-regularised objective, tied by the consensus U = max((X + Rᵀ)/2 + (H + Kᵀ)/2ρ₂, 0)
-        with a zero diagonal (Theorem 6.2: the minimiser is symmetric). One factorisation of
-        (α + ρ₁)W_D + ρ₂M_V serves every iteration (fixed penalties ρ₁ = ρ√A, ρ₂ = ρ/√A). Stops
+        with a zero diagonal (Theorem 6.2: the minimiser is symmetric). The u-steps factor
+        (α + ρ₁)W_D + ρ₂M_V, starting from ρ₁ = ρ√A, ρ₂ = ρ/√A; with ``adaptive`` each penalty is
+        balanced against its dual residual every 10 iterations (×2 when its primal residual is 10×
+        the dual one, ÷2 in the opposite case; a refactorisation per change), else fixed. Stops
         when the consensus and gradient residuals fall below ``tol`` relative to U (a warning at the
         cap; root-mean-square residuals). Memory is about 20 n² doubles: meant for a few thousand vertices (refused above an
         estimate of the available memory). Dirichlet regulariser only; vertices on components are
@@ -273,7 +276,12 @@ class RegularizedSolver:
         A = self._total_area
         rho1, rho2 = rho * np.sqrt(A), rho / np.sqrt(A)
         Mv = sp.diags(a)
-        factor = factorize(((self.alpha + rho1) * L + rho2 * Mv).tocsc(), self._backend_name)
+        factors: dict = {}
+
+        def factor_for(r1: float, r2: float):
+            if (r1, r2) not in factors:
+                factors[(r1, r2)] = factorize(((self.alpha + r1) * L + r2 * Mv).tocsc(), self._backend_name)
+            return factors[(r1, r2)]
         MP = 0.5 * np.repeat(a[:, None], n, axis=1)  # ½ A_V A_Vᵀ M_V⁻¹ = ½ a 1ᵀ
         X = np.zeros((n, n))
         R = np.zeros((n, n))
@@ -286,9 +294,11 @@ class RegularizedSolver:
         K = np.zeros((n, n))
         diag = np.arange(n)
         for it in range(1, max_iterations + 1):
+            factor = factor_for(rho1, rho2)
             X = factor.solve(MP - D @ Y + rho1 * (D @ Z) - Mv @ H + rho2 * (Mv @ U))
             R = factor.solve(MP - D @ S + rho1 * (D @ Q) - Mv @ K + rho2 * (Mv @ U.T))
             GX, GR = G @ X, G @ R
+            Z_old, Q_old = Z, Q
             Z = _project_columns(Y / rho1 + GX)
             Q = _project_columns(S / rho1 + GR)
             U_old = U
@@ -305,6 +315,12 @@ class RegularizedSolver:
             change = np.sqrt(np.mean((U - U_old) ** 2)) / scale
             if primal < tol and gradient < tol and change < tol:
                 break
+            if adaptive and it % 10 == 0:  # residual balancing, each penalty against its dual residual
+                dual1 = rho1 * np.sqrt(0.5 * (np.mean((Z - Z_old) ** 2) + np.mean((Q - Q_old) ** 2)))
+                dual2 = rho2 * change * scale
+                primal2 = primal * scale
+                rho1 = rho1 * 2 if gradient > 10 * dual1 else rho1 / 2 if dual1 > 10 * gradient else rho1
+                rho2 = rho2 * 2 if primal2 > 10 * dual2 else rho2 / 2 if dual2 > 10 * primal2 else rho2
         else:
             warnings.warn(f"{where}: stopped at max_iterations={max_iterations} before reaching tol={tol}",
                           GeodesiaWarning, stacklevel=2)
