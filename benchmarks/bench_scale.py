@@ -76,7 +76,6 @@ def dask_bench(mesh, sources, method):
         import distributed
     except ImportError:
         return
-    import resource
     import shutil
     import tempfile
 
@@ -91,9 +90,26 @@ def dask_bench(mesh, sources, method):
                                                                     chunk=max(1, len(sources) // 16), out=store,
                                                                     dtype=np.float32))
             shutil.rmtree(store, ignore_errors=True)
-            peak = max(client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss).values())
+            peak = max(client.run(_peak_rss_kib).values())
     print(f"  {method} on dask into Zarr (float32): 1 process {times[1]:7.2f} s, 2 processes {times[2]:7.2f} s "
           f"(speed-up {times[1] / times[2]:.2f}); peak memory per worker {peak / 1024:.0f} MiB")
+
+
+def _peak_rss_kib() -> float:
+    """The worker's own peak resident memory. Not getrusage's ru_maxrss: Linux keeps that across
+    fork + exec, so a spawned worker reports the *parent's* size at spawn time (this benchmark's
+    parent holds two dense 1000 x 147k matrices: the 3.7 GiB once reported here). VmHWM belongs
+    to the process's own address space and starts afresh at exec."""
+    import resource
+
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1])
+    except OSError:
+        pass
+    return float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 
 
 if __name__ == "__main__":
