@@ -205,3 +205,27 @@ def test_core_refuses_bad_arrays_without_crashing():
     for args in bad:
         with pytest.raises(ValueError):
             f(*args)
+
+
+def test_selling_on_extreme_and_invalid_matrices_never_crashes():
+    rng = np.random.default_rng(11)
+    for dim in (2, 3):
+        for _ in range(300):
+            Q, _ = np.linalg.qr(rng.normal(size=(dim, dim)))
+            spread = rng.choice([3.0, 8.0])  # condition numbers up to 1e6, or up to 1e16
+            lam = 10.0 ** rng.uniform(-spread, spread, dim)
+            D = Q @ np.diag(lam) @ Q.T
+            D = 0.5 * (D + D.T)
+            try:
+                w, e = _core.selling(D)
+            except ValueError as exc:  # too anisotropic for integer offsets, or not SPD after round-off
+                assert "anisotropic" in str(exc) or "positive definite" in str(exc) or "diverged" in str(exc)
+                continue
+            assert np.all(np.isfinite(w))
+            if spread == 3.0:  # well inside double precision: the decomposition is exact
+                assert np.all(w >= -1e-9 * np.abs(D).max())
+                np.testing.assert_allclose(sum(wi * np.outer(ei, ei) for wi, ei in zip(w, e)), D,
+                                           rtol=1e-7, atol=1e-9 * np.abs(D).max())
+        for bad in (np.full((dim, dim), np.nan), np.zeros((dim, dim)), -np.eye(dim), np.full((dim, dim), np.inf)):
+            with pytest.raises(ValueError):
+                _core.selling(bad)
