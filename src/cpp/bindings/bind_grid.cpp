@@ -21,7 +21,7 @@ void bind_grid(nb::module_& m) {
       "grid_fast_marching",
       [](Array<std::int64_t, 1> shape, Array<double, 1> spacing, Array<double, 2> seeds, Array<std::int32_t, 1> labels,
          Array<double, 1> cost, Array<std::uint8_t, 1> mask, int order, double seed_radius, double max_distance,
-         Array<std::int64_t, 1> targets, double heuristic) {
+         Array<std::int64_t, 1> targets, double heuristic, bool factored) {
         const std::size_t dim = shape.shape(0);
         if (dim < 2 || dim > 3 || spacing.shape(0) != dim) throw std::invalid_argument("shape and spacing must have 2 or 3 entries");
         if (seeds.shape(0) != labels.shape(0) || (seeds.shape(0) && seeds.shape(1) != dim))
@@ -42,6 +42,7 @@ void bind_grid(nb::module_& m) {
         if (!(heuristic >= 0 && heuristic <= 1)) throw std::invalid_argument("heuristic weight must be in [0, 1]");
         o.heuristic = heuristic > 0;
         o.heuristic_weight = heuristic;
+        o.factored = factored;
         std::vector<geodesia::GridSeed> ss(seeds.shape(0));
         for (std::size_t i = 0; i < ss.size(); ++i) {
           for (std::size_t k = 0; k < 3; ++k) ss[i].position[k] = k < dim ? seeds(i, k) : 0.0;
@@ -56,7 +57,8 @@ void bind_grid(nb::module_& m) {
                                r.second_order_fallbacks);
       },
       nb::arg("shape"), nb::arg("spacing"), nb::arg("seeds"), nb::arg("labels"), nb::arg("cost"), nb::arg("mask"),
-      nb::arg("order"), nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"), nb::arg("heuristic"));
+      nb::arg("order"), nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"), nb::arg("heuristic"),
+      nb::arg("factored") = false);
   m.def(
       "anisotropic_grid_fast_marching",
       [](Array<std::int64_t, 1> shape, Array<double, 1> spacing, Array<double, 2> seeds, Array<std::int32_t, 1> labels,

@@ -210,11 +210,92 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
     return u;
   };
 
+  if (o.factored)
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+      GEODESIA_REQUIRE(seeds[k].label == static_cast<std::int32_t>(k), "factoring needs seed k to carry label k");
+  // Factored updates: u = T0 τ with T0 = |x − s| (physical) for the seed s of the label given.
+  auto seed_distance = [&](const std::int64_t* x, std::int32_t label, double* grad) {
+    const GridSeed& s = seeds[static_cast<std::size_t>(label)];
+    double t2 = 0, dx[3] = {0, 0, 0};
+    for (int k = 0; k < d; ++k) dx[k] = (x[k] - s.position[k]) * o.spacing[k], t2 += dx[k] * dx[k];
+    const double t0 = std::sqrt(t2);
+    if (grad)
+      for (int k = 0; k < d; ++k) grad[k] = t0 > 0 ? dx[k] / t0 : 0.0;
+    return t0;
+  };
+  // Σ_k (α_k τ − β_k)² = W² over a subset of axes, the smallest consistent root (each used axis
+  // must see u grow away from its upwind neighbour), minimised over the subsets; inf if none.
+  auto factored_solve = [&](const double* alpha, const double* beta, const double* sign, const double* v, int m,
+                            double t0, double w2) {
+    double best = kInf;
+    for (int subset = 1; subset < (1 << m); ++subset) {
+      double a = 0, b = 0, c = -w2;
+      for (int k = 0; k < m; ++k)
+        if (subset >> k & 1) a += alpha[k] * alpha[k], b += alpha[k] * beta[k], c += beta[k] * beta[k];
+      const double disc = b * b - a * c;
+      if (!(a > 0) || disc < 0) continue;
+      const double tau = (b + std::sqrt(disc)) / a;
+      const double u = t0 * tau;
+      bool ok = u < best;
+      for (int k = 0; k < m && ok; ++k)
+        if (subset >> k & 1) ok = sign[k] * (alpha[k] * tau - beta[k]) >= -1e-12 * std::abs(beta[k]) && u >= v[k];
+      if (ok) best = u;
+    }
+    return best;
+  };
+  // The factored value of node i (coordinates xi) for `label`'s seed, first or second order.
+  auto factored_value = [&](std::int64_t i, const std::int64_t* xi, std::int32_t label, int order) {
+    double g[3];
+    const double t0 = seed_distance(xi, label, g);
+    if (!(t0 > 1e-12)) return kInf;
+    double alpha[3], beta[3], sign[3], v[3];
+    int m = 0;
+    for (int k = 0; k < d; ++k) {
+      double best_v = kInf, a = 0, b = 0, sg = 0;
+      for (int side = -1; side <= 1; side += 2) {
+        const std::int64_t y = xi[k] + side;
+        if (y < 0 || y >= o.shape[k]) continue;
+        const std::int64_t j = i + side * stride[k];
+        // Only supports of this seed: τ = u / T0 means nothing for another seed's front.
+        if (!computed(j) || r.label[j] != label || !(r.distance[j] < best_v)) continue;
+        std::int64_t xj[3] = {xi[0], xi[1], xi[2]};
+        xj[k] = y;
+        const double tj = seed_distance(xj, label, nullptr);
+        if (!(tj > 1e-12)) continue;
+        const double tau1 = r.distance[j] / tj, h = o.spacing[k];
+        const double s = -side;  // the neighbour is upwind on the −s side: ∂u/∂x_k ≈ s (u − u_j)/h
+        best_v = r.distance[j], sg = s;
+        a = g[k] + s * t0 / h, b = s * t0 * tau1 / h;
+        const std::int64_t y2 = xi[k] + 2 * side;
+        if (order == 2 && y2 >= 0 && y2 < o.shape[k]) {
+          const std::int64_t j2 = i + 2 * side * stride[k];
+          std::int64_t x2[3] = {xi[0], xi[1], xi[2]};
+          x2[k] = y2;
+          const double t2 = seed_distance(x2, label, nullptr);
+          if (computed(j2) && r.label[j2] == label && r.distance[j2] <= r.distance[j] && t2 > 1e-12) {
+            const double tau2 = r.distance[j2] / t2;
+            a = g[k] + s * 1.5 * t0 / h, b = s * t0 * (4 * tau1 - tau2) / (2 * h);
+          }
+        }
+      }
+      if (std::isfinite(best_v)) alpha[m] = a, beta[m] = b, sign[m] = sg, v[m] = best_v, ++m;
+    }
+    return m ? factored_solve(alpha, beta, sign, v, m, t0, W(i) * W(i)) : kInf;
+  };
+
   while (!heap.empty()) {
     const std::int64_t i = heap.pop().second;
     std::int64_t xi[3] = {0, 0, 0};
     coords(i, xi);
-    if (o.order == 2 && !(flags[i] & kFrozen)) r.distance[i] = second_order(i, xi, r.distance[i]);
+    if (o.order == 2 && !(flags[i] & kFrozen)) {
+      if (o.factored) {
+        const double u = factored_value(i, xi, r.label[i], 2);
+        if (std::isfinite(u) && u <= r.distance[i] * (1 + 1e-3)) r.distance[i] = u;
+        else ++r.second_order_fallbacks;
+      } else {
+        r.distance[i] = second_order(i, xi, r.distance[i]);
+      }
+    }
     flags[i] = static_cast<std::uint8_t>((flags[i] & ~kState) | kComputed);
     ++r.accepted;
     if (!is_target.empty() && is_target[i] && --targets_left == 0) break;
@@ -228,7 +309,21 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
         std::int32_t lab;
         std::int64_t xj[3] = {xi[0], xi[1], xi[2]};
         xj[k] = y;
-        const double u = first_order(j, xj, &lab);
+        double u = first_order(j, xj, &lab);
+        if (o.factored && lab >= 0) {  // the best factored value over the seeds of j's supports
+          double best_f = kInf;
+          std::int32_t best_lab = lab;
+          for (int kk = 0; kk < d; ++kk)
+            for (int sd = -1; sd <= 1; sd += 2) {
+              const std::int64_t yy = xj[kk] + sd;
+              if (yy < 0 || yy >= o.shape[kk]) continue;
+              const std::int64_t jj = j + sd * stride[kk];
+              if (!computed(jj)) continue;
+              const double uf = factored_value(j, xj, r.label[jj], 1);
+              if (uf < best_f) best_f = uf, best_lab = r.label[jj];
+            }
+          if (std::isfinite(best_f)) u = best_f, lab = best_lab;
+        }
         if (u < r.distance[j] && u <= o.max_distance) {
           r.distance[j] = u;
           r.label[j] = lab;

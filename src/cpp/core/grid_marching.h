@@ -29,6 +29,10 @@ struct GridOptions {
   // supports around the path (the front is too thin for the Eikonal update at 1).
   bool heuristic = false;
   double heuristic_weight = 1.0;
+  // Source factoring (Fomel, Luo & Zhao 2009): solve for τ = u / T0 with T0 the straight distance
+  // to the node's seed (its label's), so the point source's singularity leaves the unknown: exact
+  // for a constant cost, and first/second order as on a smooth problem elsewhere.
+  bool factored = false;
 };
 
 struct GridResult {

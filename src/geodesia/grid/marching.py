@@ -98,7 +98,8 @@ def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
 
 def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
               metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
-              max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False) -> GridResult:
+              max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False,
+              factored: bool = False) -> GridResult:
     """Distances and nearest-seed labels on the grid (see `distance`); ``accepted`` counts the
     nodes the front computed."""
     where = "grid.propagate"
@@ -122,6 +123,8 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
     weight = float(weight)
     if weight and (len(tgt) != 1 or metric is not None):
         raise InputError(f"{where}: heuristic needs exactly one target point and an isotropic cost")
+    if factored and metric is not None:
+        raise InputError(f"{where}: factored=True is for isotropic costs (not with a metric)")
     if metric is not None:  # Riemannian: the Selling-stencil scheme (first order, monotone)
         H = _check_metric(metric, shape, where)
         dist, labels, accepted, _ = _core.anisotropic_grid_fast_marching(
@@ -133,13 +136,14 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
         np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32),
         np.zeros(0) if w is None else np.ascontiguousarray(w.ravel()),
         np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
-        int(order), float(seed_radius), limit, tgt, weight)
+        int(order), float(seed_radius), limit, tgt, weight, bool(factored))
     return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), int(fallbacks))
 
 
 def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
              metric: Any = None, mask: Any = None, order: int = 2, targets: Any = None,
-             max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False) -> np.ndarray:
+             max_distance: float | None = None, seed_radius: float = 3.0, heuristic: Any = False,
+             factored: bool = False) -> np.ndarray:
     """Minimal-path distance U on a 2D/3D grid from point ``seeds`` (k, d) in index coordinates.
 
     Parameters
@@ -169,7 +173,10 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
     -----
     O(N log N) in C++ without the GIL; first-order nodes are monotone and causal (no negative
     discriminants: the causal sorted solve only adds upwind terms). Returns an array of ``shape``.
+    factored : source factoring (Fomel, Luo & Zhao 2009): solve for τ = U / T0, T0 the straight
+        distance to the node's seed, so the point source's singularity leaves the unknown —
+        exact for a constant cost, and the scheme's order elsewhere. Isotropic costs only.
     """
     return propagate(seeds, shape, spacing, cost=cost, speed=speed, metric=metric, mask=mask, order=order,
                      targets=targets, max_distance=max_distance, seed_radius=seed_radius,
-                     heuristic=heuristic).distance
+                     heuristic=heuristic, factored=factored).distance
