@@ -293,8 +293,8 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
   // pool) so that a new window can merge with them; a merged-away window stays in the queue as
   // dead until popped.
-  const bool merging = approximate;  // (same-source unions alone do not pay for the lists in exact mode)
-  std::vector<std::int64_t> pending_head(merging ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
+  // (Exact mode keeps none: same-source unions alone do not pay for the lists.)
+  std::vector<std::int64_t> pending_head(approximate ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
   std::vector<char> alive;
 
   auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
@@ -390,7 +390,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     if (!(w.b1 - w.b0 > tol * l)) return;
     double key = window_min(w);
     if (key - w.xi > R || dominated(w) || useless_for_targets(w, key)) return;
-    if (merging) {  // merge with waiting windows of this half-edge while the bound allows
+    if (approximate) {  // merge with waiting windows of this half-edge while the bound allows
       // The two most recent only (the list is newest first): neighbours on the front arrive together.
       for (bool merged = true; merged;) {
         merged = false;
@@ -415,9 +415,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     } else {
       id = static_cast<std::int64_t>(pool.size());
       pool.push_back(w);
-      if (merging) pending_next.push_back(-1), pending_prev.push_back(-1), alive.push_back(1);
+      if (approximate) pending_next.push_back(-1), pending_prev.push_back(-1), alive.push_back(1);
     }
-    if (merging) {
+    if (approximate) {
       alive[id] = 1;
       pending_prev[id] = -1, pending_next[id] = pending_head[w.half_edge];
       if (pending_next[id] >= 0) pending_prev[pending_next[id]] = id;
@@ -585,12 +585,12 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       emit_fan(v);
       continue;
     }
-    if (merging && !alive[id]) {  // merged into another window
+    if (approximate && !alive[id]) {  // merged into another window
       free_ids.push_back(id);
       continue;
     }
     const Window w = pool[id];
-    if (merging) unlink(id);
+    if (approximate) unlink(id);
     free_ids.push_back(id);
     if (key - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since

@@ -311,6 +311,8 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
         xj[k] = y;
         double u = first_order(j, xj, &lab);
         if (o.factored && lab >= 0) {  // the best factored value over the seeds of j's supports
+          std::int32_t tried[6];
+          int n_tried = 0;
           double best_f = kInf;
           std::int32_t best_lab = lab;
           for (int kk = 0; kk < d; ++kk)
@@ -318,7 +320,8 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
               const std::int64_t yy = xj[kk] + sd;
               if (yy < 0 || yy >= o.shape[kk]) continue;
               const std::int64_t jj = j + sd * stride[kk];
-              if (!computed(jj)) continue;
+              if (!computed(jj) || std::find(tried, tried + n_tried, r.label[jj]) != tried + n_tried) continue;
+              tried[n_tried++] = r.label[jj];  // each seed once (neighbours mostly share one)
               const double uf = factored_value(j, xj, r.label[jj], 1);
               if (uf < best_f) best_f = uf, best_lab = r.label[jj];
             }

@@ -148,35 +148,58 @@ class ExactSolver:
         src, dist, _ = self._last
         q = as_points(self.mesh, points, where, name="points")
         out = np.empty(len(q))
+        entries = self._source_entries(src)
+        for i in range(len(q)):
+            if q.is_vertex[i]:
+                out[i] = dist[q.vertex[i]]
+                continue
+            d_p, _ = self._run_from_point(int(q.face[i]), q.bary[i], entries[2], where)
+            out[i] = self._best_entry(d_p, int(q.face[i]), q.bary[i], entries)[0]
+        return out
+
+    def _source_entries(self, src):
+        """How a symmetric run from a point reaches the sources: the source vertices (on a face),
+        the face-point sources (face, barycentric), and the vertices to stop at (both kinds)."""
         src_vertices = np.unique(src.vertex[src.is_vertex]).astype(np.int64)
         offsets = self.mesh.connectivity.vertex_face_offsets
         src_vertices = src_vertices[offsets[src_vertices] < offsets[src_vertices + 1]]  # on a face
         face_sources = [(int(f), b) for f, b, v in zip(src.face, src.bary, src.vertex) if v < 0]
         corners = np.unique(np.concatenate([self.mesh.faces[f] for f, _ in face_sources])) if face_sources else \
             np.zeros(0, np.int64)
-        targets = np.unique(np.concatenate([src_vertices, corners])).astype(np.int64)
-        for i in range(len(q)):
-            if q.is_vertex[i]:
-                out[i] = dist[q.vertex[i]]
-                continue
-            f, b = int(q.face[i]), q.bary[i]
-            here = type(q)(np.array([-1]), np.array([f]), b[None])
-            positions, upper = self._target_bounds(here, targets)
-            try:
-                d_p, *_ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]), np.zeros(1, np.int32),
-                                       np.inf, targets, self._max_windows, positions, upper, self.epsilon)
-            except RuntimeError as exc:
-                raise SolverError(f"{where}: {exc}") from None
-            best = float(d_p[src_vertices].min()) if len(src_vertices) else np.inf
-            p = b @ self.mesh.vertices[self.mesh.faces[f]]
-            for g, bs in face_sources:  # upper bounds through the source's face corners
-                s_pos = bs @ self.mesh.vertices[self.mesh.faces[g]]
-                cs = self.mesh.faces[g]
-                best = min(best, float(np.min(d_p[cs] + np.linalg.norm(self.mesh.vertices[cs] - s_pos, axis=1))))
-                if g == f:
-                    best = min(best, float(np.linalg.norm(p - s_pos)))
-            out[i] = best
-        return out
+        return src_vertices, face_sources, np.unique(np.concatenate([src_vertices, corners])).astype(np.int64)
+
+    def _run_from_point(self, f: int, b: np.ndarray, targets: np.ndarray, where: str):
+        """One propagation from the face point (f, b), stopped once ``targets`` are final: the
+        distances and the arrival records (for `exact_path`)."""
+        here = SurfacePoints(np.array([f]), b[None])
+        positions, upper = self._target_bounds(as_points(self.mesh, here, where), targets)
+        try:
+            d_p, _, _, _, *arrival, _ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]),
+                                                     np.zeros(1, np.int32), np.inf, targets, self._max_windows,
+                                                     positions, upper, self.epsilon)
+        except RuntimeError as exc:
+            raise SolverError(f"{where}: {exc}") from None
+        return d_p, arrival
+
+    def _best_entry(self, d_p: np.ndarray, f: int, b: np.ndarray, entries):
+        """(distance, via, tail) of the shortest way from the point (f, b) into the sources: via a
+        source vertex (tail None), through a corner ``via`` of a face-point source's face (tail =
+        that source), or straight when both share a face (via = -1). Exact for vertex sources."""
+        src_vertices, face_sources, _ = entries
+        p = b @ self.mesh.vertices[self.mesh.faces[f]]
+        best, via, tail = np.inf, -1, None
+        for v in src_vertices:
+            if d_p[v] < best:
+                best, via, tail = float(d_p[v]), int(v), None
+        for g, bs in face_sources:
+            s_pos = bs @ self.mesh.vertices[self.mesh.faces[g]]
+            if g == f and np.linalg.norm(p - s_pos) < best:
+                best, via, tail = float(np.linalg.norm(p - s_pos)), -1, (g, bs)
+            for c in self.mesh.faces[g]:
+                value = float(d_p[c] + np.linalg.norm(self.mesh.vertices[c] - s_pos))
+                if value < best:
+                    best, via, tail = value, int(c), (g, bs)
+        return best, via, tail
 
     def path_to(self, target: Any) -> Path:
         """The exact shortest path from the last query's sources to ``target`` (a vertex or a
@@ -207,39 +230,13 @@ class ExactSolver:
                 raise InputError(f"{where}: the target is not reachable from the sources")
             faces, bary = self._em.path(vertices, dist, *arrival, v)
             return Path.on_surface(self.mesh, SurfacePoints(faces[::-1], bary[::-1]))
-        return self._path_from_face_point(pts, dist, arrival, dst, where)
+        return self._path_from_face_point(pts, dst, where)
 
-    def _path_from_face_point(self, pts, dist, arrival, dst, where: str) -> Path:
+    def _path_from_face_point(self, pts, dst, where: str) -> Path:
         f, b = int(dst.face[0]), dst.bary[0]
-        p = b @ self.mesh.vertices[self.mesh.faces[f]]
-        src_vertices = np.unique(pts.vertex[pts.is_vertex]).astype(np.int64)
-        offsets = self.mesh.connectivity.vertex_face_offsets
-        src_vertices = src_vertices[offsets[src_vertices] < offsets[src_vertices + 1]]
-        face_sources = [(int(g), bs) for g, bs, v in zip(pts.face, pts.bary, pts.vertex) if v < 0]
-        corners = np.unique(np.concatenate([self.mesh.faces[g] for g, _ in face_sources])) if face_sources else \
-            np.zeros(0, np.int64)
-        targets = np.unique(np.concatenate([src_vertices, corners])).astype(np.int64)
-        here = type(dst)(np.array([-1]), np.array([f]), b[None])
-        positions, upper = self._target_bounds(here, targets)
-        try:
-            d_p, _, _, _, *back, _ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]),
-                                                  np.zeros(1, np.int32), np.inf, targets, self._max_windows,
-                                                  positions, upper, 0.0)
-        except RuntimeError as exc:
-            raise SolverError(f"{where}: {exc}") from None
-        # The best way in: a source vertex, or a face-point source through one of its corners.
-        best, via, tail = np.inf, -1, None
-        for v in src_vertices:
-            if d_p[v] < best:
-                best, via, tail = float(d_p[v]), int(v), None
-        for g, bs in face_sources:
-            s_pos = bs @ self.mesh.vertices[self.mesh.faces[g]]
-            if g == f and np.linalg.norm(p - s_pos) < best:  # the same face: the straight segment
-                best, via, tail = float(np.linalg.norm(p - s_pos)), -1, (g, bs)
-            for c in self.mesh.faces[g]:
-                value = float(d_p[c] + np.linalg.norm(self.mesh.vertices[c] - s_pos))
-                if value < best:
-                    best, via, tail = value, int(c), (g, bs)
+        entries = self._source_entries(pts)
+        d_p, back = self._run_from_point(f, b, entries[2], where)
+        best, via, tail = self._best_entry(d_p, f, b, entries)
         if not np.isfinite(best):
             raise InputError(f"{where}: the target is not reachable from the sources")
         if via < 0:  # source and target share a face
