@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "indexed_heap.h"
+#include "radix_heap.h"
 #include "require.h"
 
 namespace geodesia {
@@ -61,7 +61,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
   if (o.mask)
     for (std::int64_t i = 0; i < n; ++i) flags[i] = o.mask[i] ? kBlocked : 0;
   auto computed = [&](std::int64_t i) { return (flags[i] & kState) == kComputed; };
-  IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
+  RadixHeap<std::int32_t> heap;  // a node is pushed again when its value drops; stale entries are skipped
   GEODESIA_REQUIRE(!o.heuristic || (o.targets.size() == 1 && o.targets[0] >= 0 && o.targets[0] < n),
                    "the A* heuristic needs exactly one target inside the grid");
   // Lower bound of the remaining distance to the target: W_min times the straight length.
@@ -125,7 +125,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
             r.distance[lin] = u;
             r.label[lin] = s.label;
             flags[lin] = static_cast<std::uint8_t>((flags[lin] & ~kState) | kFrozen | kFront);
-            heap.push_or_decrease(static_cast<std::int32_t>(lin), u + bound(lin));
+            heap.push(u + bound(lin), static_cast<std::int32_t>(lin));
           }
         }
   }
@@ -285,6 +285,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
 
   while (!heap.empty()) {
     const std::int64_t i = heap.pop().second;
+    if (computed(i)) continue;  // a stale entry: the node was accepted through a smaller key
     std::int64_t xi[3] = {0, 0, 0};
     coords(i, xi);
     if (o.order == 2 && !(flags[i] & kFrozen)) {
@@ -331,7 +332,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
           r.distance[j] = u;
           r.label[j] = lab;
           flags[j] = static_cast<std::uint8_t>((flags[j] & ~kState) | kFront);
-          heap.push_or_decrease(static_cast<std::int32_t>(j), u + bound(j));
+          heap.push(u + bound(j), static_cast<std::int32_t>(j));
         }
       }
     }

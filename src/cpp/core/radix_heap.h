@@ -1,0 +1,124 @@
+// A radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) for non-negative double keys: a monotone
+// priority queue — every key pushed must be >= the last key popped (Dijkstra-like fronts).
+//
+// Keys are compared by their IEEE bit patterns (monotone for doubles >= 0), read as 16 digits
+// of 4 bits. An entry waits in the bucket (L, v): L the highest digit where it differs from the
+// last popped key, v its own digit there. Every key in a lower bucket is smaller, so a pop takes
+// the lowest non-empty bucket and spreads it over the buckets below, around its smallest key.
+// Pushes are appends and an entry moves about (key spread) / 4 bits times: far cheaper than
+// sifting a comparison heap with thousands of entries, and no scattered position updates.
+// No decrease-key: callers push again and skip stale entries when they come out.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+namespace geodesia {
+
+template <class Id>
+class RadixHeap {
+ public:
+  RadixHeap() {
+    for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);
+  }
+
+  bool empty() const { return size_ == 0; }
+  std::size_t size() const { return size_; }
+
+  // Keys below the last popped (round-off in a causal update) are lifted to it.
+  void push(double key, Id id) {
+    std::uint64_t bits = to_bits(key);
+    if (bits < last_) bits = last_;
+    put({bits, id});
+    ++size_;
+  }
+
+  // Removes an entry with the smallest key and returns (key, id).
+  std::pair<double, Id> pop() {
+    if (buckets_[0].empty()) refill();
+    const Entry e = buckets_[0].back();
+    buckets_[0].pop_back();
+    if (buckets_[0].empty()) occupied_[0] &= ~std::uint64_t(1);
+    --size_;
+    return {from_bits(e.bits), e.id};
+  }
+
+ private:
+  struct Entry {
+    std::uint64_t bits;
+    Id id;
+  };
+  static constexpr int kDigitBits = 4;
+  static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257
+  static constexpr int kWords = (kBuckets + 63) / 64;
+
+  static std::uint64_t to_bits(double key) {
+    std::uint64_t b;
+    std::memcpy(&b, &key, sizeof b);
+    return b;
+  }
+  static double from_bits(std::uint64_t b) {
+    double key;
+    std::memcpy(&key, &b, sizeof key);
+    return key;
+  }
+  static int highest_bit(std::uint64_t x) {  // x != 0
+#if defined(__GNUC__)
+    return 63 - __builtin_clzll(x);
+#else
+    int p = 0;
+    while (x >>= 1) ++p;
+    return p;
+#endif
+  }
+  static int lowest_bit(std::uint64_t x) {  // x != 0
+#if defined(__GNUC__)
+    return __builtin_ctzll(x);
+#else
+    int p = 0;
+    while (!(x & 1)) x >>= 1, ++p;
+    return p;
+#endif
+  }
+
+  int bucket_of(std::uint64_t bits) const {
+    const std::uint64_t diff = bits ^ last_;
+    if (diff == 0) return 0;
+    const int level = highest_bit(diff) / kDigitBits;
+    const int digit = static_cast<int>((bits >> (level * kDigitBits)) & ((1u << kDigitBits) - 1));
+    return 1 + (level << kDigitBits) + digit;
+  }
+
+  void put(const Entry& e) {
+    const int b = bucket_of(e.bits);
+    buckets_[b].push_back(e);
+    occupied_[b >> 6] |= std::uint64_t(1) << (b & 63);
+    if (e.bits < lowest_[b]) lowest_[b] = e.bits;
+  }
+
+  // Spreads the lowest non-empty bucket over the buckets below it, around its smallest key.
+  void refill() {
+    int b = 0;
+    for (int w = 0; w < kWords; ++w)
+      if (occupied_[w]) {
+        b = 64 * w + lowest_bit(occupied_[w]);
+        break;
+      }
+    last_ = lowest_[b];
+    lowest_[b] = ~std::uint64_t(0);
+    occupied_[b >> 6] &= ~(std::uint64_t(1) << (b & 63));
+    spill_.swap(buckets_[b]);
+    for (const Entry& e : spill_) put(e);  // each lands in a bucket below b
+    spill_.clear();
+  }
+
+  std::vector<Entry> buckets_[kBuckets];
+  std::vector<Entry> spill_;  // the bucket being spread (keeps its capacity)
+  std::uint64_t lowest_[kBuckets];  // the smallest key per bucket (all ones: empty)
+  std::uint64_t occupied_[kWords] = {};
+  std::uint64_t last_ = 0;
+  std::size_t size_ = 0;
+};
+
+}  // namespace geodesia
