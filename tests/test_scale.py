@@ -61,3 +61,24 @@ def test_zarr_output_resumes(mesh, tmp_path):
     np.testing.assert_allclose(z2[:], ref)
     with pytest.raises(gd.InputError, match="holds shape"):
         gd.pairwise_distances(mesh, sources=[0, 1], method="exact", out=store)
+
+
+def test_default_chunks_keep_every_worker_busy(mesh, monkeypatch):
+    # 20 sources on 2 workers: small chunks (not one 64-row chunk that leaves a worker idle).
+    import geodesia.scale as scale
+
+    sizes = []
+    real = scale.distance_block
+
+    def spy(solver, rows, tgt, limit):
+        sizes.append(len(rows))
+        return real(solver, rows, tgt, limit)
+
+    monkeypatch.setattr(scale, "distance_block", spy)
+    D = gd.pairwise_distances(mesh, np.arange(20), method="fast_marching", workers=2)
+    assert sorted(sizes) == [2] + [3] * 6 and D.shape == (20, mesh.n_vertices)
+    sizes.clear()
+    gd.pairwise_distances(mesh, np.arange(20), method="heat", workers=2)
+    assert sizes == [20]  # the heat method batches its right-hand sides: one chunk
+    with pytest.raises(gd.InputError, match="chunk"):
+        gd.pairwise_distances(mesh, np.arange(20), chunk=0)

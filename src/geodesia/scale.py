@@ -41,7 +41,7 @@ def _vertex_list(mesh: TriangleMesh, value: Any, name: str) -> np.ndarray:
 
 def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = None, *, method: str = "exact",
                        max_distance: float | None = None, symmetrize: str | None = None, out: Any = None,
-                       chunk: int = 64, workers: int | None = None, dtype: Any = np.float64,
+                       chunk: int | None = None, workers: int | None = None, dtype: Any = np.float64,
                        client: Any = None, progress: bool = False, **options: Any):
     """Distances from each of ``sources`` (rows) to each of ``targets`` (columns).
 
@@ -57,7 +57,9 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
     out : a path or Zarr store: the dense result is written there chunk by chunk (``dtype``), with
         the finished chunks recorded in its attributes so a re-run resumes; the Zarr array is
         returned.
-    chunk : sources per task; ``workers``: threads (default: the CPU count).
+    chunk : sources per task (and Zarr chunk rows). Default: 64 for the heat method (one batched
+        solve per chunk), else at most 64 and small enough for four chunks per worker, so a
+        few sources still keep every worker busy. ``workers``: threads (default: the CPU count).
     client : run the chunks as dask.distributed tasks (``pip install geodesia[scale]``): a
         ``distributed.Client`` (any cluster: every worker must reach ``out``), or ``"local"`` for a
         ``LocalCluster`` of ``workers`` single-threaded processes started for this call. Each worker
@@ -78,14 +80,16 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
         raise InputError(f"{where}: symmetrize must be None, 'min' or 'mean'; got {symmetrize!r}")
     if symmetrize and not np.array_equal(src, tgt):
         raise InputError(f"{where}: symmetrize needs the same sources and targets")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise InputError(f"{where}: chunk must be an integer >= 1; got {chunk!r}")
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1):
+        raise InputError(f"{where}: chunk must be None or an integer >= 1; got {chunk!r}")
     if max_distance is not None and out is not None:
         raise InputError(f"{where}: max_distance (sparse result) and out (dense Zarr) exclude each other")
     limit = None if max_distance is None else float(max_distance)
     if limit is not None and not limit >= 0:
         raise InputError(f"{where}: max_distance must be >= 0; got {max_distance!r}")
     workers = workers or os.cpu_count() or 1
+    if chunk is None:
+        chunk = 64 if method == "heat" else max(1, min(64, -(-len(src) // (4 * workers))))
     blocks = [(k, src[k:k + chunk]) for k in range(0, len(src), chunk)]
     if client is not None:  # dask.distributed: one task per chunk, one solver per worker process
         from .scale_dask import dask_pairwise

@@ -67,6 +67,15 @@ def _worker_solver(payload: dict, method: str, options: dict):
     return _SOLVERS[key]
 
 
+def _load_zarr():
+    """Imported on every worker before the first task (not inside the first timed one), and a
+    worker without zarr is reported up front rather than by a failed chunk."""
+    try:
+        import zarr  # noqa: F401
+    except ImportError:
+        raise InputError("pairwise_distances: out= needs zarr on every dask worker (pip install 'geodesia[scale]')") from None
+
+
 def _task(payload, method, options, k, rows, tgt, limit, out, dtype):
     """One chunk on a worker: its block, written to ``out``, as sparse entries, or returned."""
     from .scale import distance_block, finite_entries
@@ -92,6 +101,8 @@ def dask_pairwise(client: Any, mesh, method: str, options: dict, blocks, tgt, li
     done = set(store.attrs.get("done", [])) if store is not None else set()
     todo = [(k, rows) for k, rows in blocks if k not in done]
     with _client(client, workers) as c:
+        if store is not None:
+            c.run(_load_zarr)
         vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
         # One future for the whole payload (a scattered dict would scatter each value under its key).
         [payload] = c.scatter([{"vertices": vertices, "faces": faces, "digest": _digest(vertices, faces)}],
