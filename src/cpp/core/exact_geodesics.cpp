@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "dary_heap.h"
+#include "radix_heap.h"
 #include "plane_geometry.h"
 #include "require.h"
 
@@ -288,7 +288,10 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
 
   std::vector<Window> pool;
   pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
-  DaryHeap<std::int64_t> queue;  // (key, id): windows id >= 0, vertex events ~v
+  // (key, id): windows id >= 0, vertex events ~v. Keys never fall below the last popped one (a
+  // child is farther than its parent, a vertex no nearer than the window that lit it), so a
+  // monotone radix heap serves; keys come back as pushed (vertex events compare them with d).
+  RadixHeap<std::int64_t, true> queue;
   std::vector<std::int64_t> free_ids;
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
   // pool) so that a new window can merge with them; a merged-away window stays in the queue as
@@ -323,7 +326,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       }
       d[v] = value;
       r.label[v] = label;
-      if (em.pseudo_source[v]) queue.emplace(value, ~static_cast<std::int64_t>(v));
+      if (em.pseudo_source[v]) queue.push(value, ~static_cast<std::int64_t>(v));
     }
   };
   auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0,
@@ -384,6 +387,57 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     (p >= 0 ? pending_next[p] : pending_head[pool[id].half_edge]) = q;
     if (q >= 0) pending_prev[q] = p;
   };
+  // The last windows propagated on each half-edge (MMP's edge partition, in small): a later window
+  // is cut where one of them is shorter by a margin. Where D_u(p) < D_w(p), any path through p
+  // along w is no shorter than u's path to p bent there, and a bent path is never the shortest.
+  // Approximate mode: real lengths lie within ξ of the window values, so the margin adds both ξ.
+  struct Lit {
+    double b0 = 1, b1 = 0;  // empty
+    Vec2 s{0, 0};
+    double sigma = 0, xi = 0;
+  };
+  constexpr int kLitSlots = 2;
+  std::vector<Lit> lit(kLitSlots * em.half_edges.size());
+  std::vector<std::uint8_t> lit_next(em.half_edges.size(), 0);
+  // Narrows w to where neither beats it; false when nothing is left.
+  auto trim_by_lit = [&](Window& w) {
+    const Lit* slots = &lit[kLitSlots * static_cast<std::size_t>(w.half_edge)];
+    for (int k = 0; k < kLitSlots; ++k) {
+      const Lit& u = slots[k];
+      const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
+      if (!(hi > lo)) continue;
+      const double margin = tol * em.scale + w.xi + u.xi;
+      // D_w − D_u on [lo, hi]: extreme at the ends or where the two sources and p are collinear.
+      auto gap = [&](double x) { return w.sigma + norm(Vec2{x, 0} - w.s) - u.sigma - norm(Vec2{x, 0} - u.s); };
+      double worst = std::min(gap(lo), gap(hi));
+      if (std::abs(u.s.y - w.s.y) > 1e-300) {
+        const double xs = w.s.x + (u.s.x - w.s.x) * (-w.s.y) / (u.s.y - w.s.y);
+        if (xs > lo && xs < hi) worst = std::min(worst, gap(xs));
+      }
+      if (worst > margin) {  // u is shorter over the whole overlap
+        if (lo <= w.b0 && hi >= w.b1) return false;
+        if (lo <= w.b0) w.b0 = hi;
+        else if (hi >= w.b1) w.b1 = lo;
+        continue;
+      }
+      // u shorter on the part of the overlap at one end of w, up to where they cross once (exact
+      // values only: near a crossing no margin holds).
+      if (w.xi > 0 || u.xi > 0) continue;
+      const bool left = lo <= w.b0 && gap(lo) > margin, right = hi >= w.b1 && gap(hi) > margin;
+      if (left == right) continue;
+      const Window uw{w.half_edge, u.b0, u.b1, u.s, u.sigma, w.label, -1};
+      double x[2];
+      if (crossings(w, uw, lo, hi, x) != 1) continue;
+      if (left) w.b0 = x[0];
+      else w.b1 = x[0];
+    }
+    return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
+  };
+  auto remember = [&](const Window& w) {
+    Lit& slot = lit[kLitSlots * static_cast<std::size_t>(w.half_edge) + lit_next[w.half_edge]];
+    lit_next[w.half_edge] = static_cast<std::uint8_t>((lit_next[w.half_edge] + 1) % kLitSlots);
+    slot.b0 = w.b0, slot.b1 = w.b1, slot.s = w.s, slot.sigma = w.sigma, slot.xi = w.xi;
+  };
   constexpr int scan_cap = 2;
   auto push_window = [&](Window w) {
     const double l = em.half_edges[w.half_edge].length;
@@ -423,7 +477,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       if (pending_next[id] >= 0) pending_prev[pending_next[id]] = id;
       pending_head[w.half_edge] = id;
     }
-    queue.emplace(key, id);
+    queue.push(key, id);
     r.max_queue = std::max<std::int64_t>(r.max_queue, static_cast<std::int64_t>(queue.size()));
   };
   // Windows leaving a point source at position p of face f (given in f's half-edge frames) into
@@ -530,7 +584,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     if (corner >= 0) {
       relax(m.faces[3 * s.face + corner], 0.0, s.label);  // a vertex: its fan is emitted as a pseudo-source
       const index_t v = m.faces[3 * s.face + corner];
-      if (!em.pseudo_source[v]) queue.emplace(0.0, ~static_cast<std::int64_t>(v));
+      if (!em.pseudo_source[v]) queue.push(0.0, ~static_cast<std::int64_t>(v));
     } else {
       const ExactGeodesicMesh::HalfEdge& he = em.half_edges[3 * s.face];
       const Vec2 p = s.bary[1] * Vec2{he.length, 0} + s.bary[2] * Vec2{he.cx, he.cy};
@@ -555,11 +609,12 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   std::uint64_t pops = 0;
 
   while (!queue.empty()) {
-    const auto [key, id] = queue.top();
-    queue.pop();
+    const auto [key, id] = queue.pop();
+#if defined(__GNUC__)
     // The next window's record is a likely cache miss (the pool is reused in no order): start
     // loading it while this one is processed.
-    if (!queue.empty() && queue.top().second >= 0) __builtin_prefetch(&pool[queue.top().second]);
+    if (const std::int64_t* next = queue.next_if_known(); next && *next >= 0) __builtin_prefetch(&pool[*next]);
+#endif
     if (!is_target.empty() && (n_targets <= 8 || (++pops & 255) == 0)) {
       // Every target is final once the queue's minimum passes its distance.
       bool done = true;
@@ -589,11 +644,13 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       free_ids.push_back(id);
       continue;
     }
-    const Window w = pool[id];
+    Window w = pool[id];
     if (approximate) unlink(id);
     free_ids.push_back(id);
     if (key - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
+    if (!trim_by_lit(w)) continue;
+    remember(w);
     if (++r.windows > max_windows)
       throw std::runtime_error("exact geodesics: window limit reached (numerical trouble?)");
     const ExactGeodesicMesh::HalfEdge& he = em.half_edges[w.half_edge];

@@ -7,7 +7,9 @@
 // the lowest non-empty bucket and spreads it over the buckets below, around its smallest key.
 // Pushes are appends and an entry moves about (key spread) / 4 bits times: far cheaper than
 // sifting a comparison heap with thousands of entries, and no scattered position updates.
-// No decrease-key: callers push again and skip stale entries when they come out.
+// No decrease-key: callers push again and skip stale entries when they come out. A key pushed
+// below the last popped one (round-off in a causal update) is ordered as if equal to it and
+// comes out lifted to it, unless KeepKeys (8 more bytes per entry) returns keys as pushed.
 #pragma once
 #include <cstdint>
 #include <cstring>
@@ -16,7 +18,28 @@
 
 namespace geodesia {
 
+template <class Id, bool KeepKeys>
+struct RadixEntry {
+  std::uint64_t bits;  // the ordering key (lifted to the last popped)
+  Id id;
+  RadixEntry(std::uint64_t b, double, Id i) : bits(b), id(i) {}
+  double key() const {
+    double k;
+    std::memcpy(&k, &bits, sizeof k);
+    return k;
+  }
+};
+
 template <class Id>
+struct RadixEntry<Id, true> {
+  std::uint64_t bits;
+  double pushed;
+  Id id;
+  RadixEntry(std::uint64_t b, double k, Id i) : bits(b), pushed(k), id(i) {}
+  double key() const { return pushed; }
+};
+
+template <class Id, bool KeepKeys = false>
 class RadixHeap {
  public:
   RadixHeap() {
@@ -26,11 +49,10 @@ class RadixHeap {
   bool empty() const { return size_ == 0; }
   std::size_t size() const { return size_; }
 
-  // Keys below the last popped (round-off in a causal update) are lifted to it.
   void push(double key, Id id) {
     std::uint64_t bits = to_bits(key);
     if (bits < last_) bits = last_;
-    put({bits, id});
+    put(Entry(bits, key, id));
     ++size_;
   }
 
@@ -41,14 +63,14 @@ class RadixHeap {
     buckets_[0].pop_back();
     if (buckets_[0].empty()) occupied_[0] &= ~std::uint64_t(1);
     --size_;
-    return {from_bits(e.bits), e.id};
+    return {e.key(), e.id};
   }
 
+  // The entry the next pop returns when that is known without work (nullptr otherwise).
+  const Id* next_if_known() const { return buckets_[0].empty() ? nullptr : &buckets_[0].back().id; }
+
  private:
-  struct Entry {
-    std::uint64_t bits;
-    Id id;
-  };
+  using Entry = RadixEntry<Id, KeepKeys>;
   static constexpr int kDigitBits = 4;
   static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257
   static constexpr int kWords = (kBuckets + 63) / 64;
@@ -57,11 +79,6 @@ class RadixHeap {
     std::uint64_t b;
     std::memcpy(&b, &key, sizeof b);
     return b;
-  }
-  static double from_bits(std::uint64_t b) {
-    double key;
-    std::memcpy(&key, &b, sizeof key);
-    return key;
   }
   static int highest_bit(std::uint64_t x) {  // x != 0
 #if defined(__GNUC__)
