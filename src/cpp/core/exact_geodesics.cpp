@@ -613,7 +613,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
 #if defined(__GNUC__)
     // The next window's record is a likely cache miss (the pool is reused in no order): start
     // loading it while this one is processed.
-    if (const std::int64_t* next = queue.next_if_known(); next && *next >= 0) __builtin_prefetch(&pool[*next]);
+    if (const std::int64_t* next = queue.likely_next(); next && *next >= 0) __builtin_prefetch(&pool[*next]);
 #endif
     if (!is_target.empty() && (n_targets <= 8 || (++pops & 255) == 0)) {
       // Every target is final once the queue's minimum passes its distance.

@@ -66,8 +66,14 @@ class RadixHeap {
     return {e.key(), e.id};
   }
 
-  // The entry the next pop returns when that is known without work (nullptr otherwise).
-  const Id* next_if_known() const { return buckets_[0].empty() ? nullptr : &buckets_[0].back().id; }
+  // An entry that comes out soon, to prefetch what it refers to: the next one when it is known,
+  // else one of the lowest waiting bucket (nullptr when empty).
+  const Id* likely_next() const {
+    if (!buckets_[0].empty()) return &buckets_[0].back().id;
+    for (int w = 0; w < kWords; ++w)
+      if (occupied_[w]) return &buckets_[64 * w + lowest_bit(occupied_[w])].back().id;
+    return nullptr;
+  }
 
  private:
   using Entry = RadixEntry<Id, KeepKeys>;
