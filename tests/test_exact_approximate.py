@@ -46,9 +46,8 @@ def test_merging_happens_and_cuts_windows():
         assert relative_error(s.distance(0), d_star) <= eps
         assert s.last_merges > 0
         counts.append(s.last_windows)
-    # Coarser ε merges more. The exact mode trims windows against the last ones propagated on
-    # their edge, which merged windows (values only within ξ) weaken: ε = 1e-2 still saves windows.
-    assert counts[0] < counts[1] < counts[2] and counts[0] < 0.95 * exact.last_windows
+    # Coarser ε merges more (0.36 / 0.36 / 0.39 of the exact sweep's windows when measured).
+    assert counts[0] <= counts[1] < counts[2] < 0.5 * exact.last_windows
 
 
 def test_multi_source_face_points_max_distance_and_targets():
@@ -101,4 +100,4 @@ def test_within_epsilon_on_shared_meshes(name):
         s = gd.ExactSolver(m, epsilon=eps)
         assert relative_error(s.distance(0), d_star) <= eps
         if name == "stanford-bunny.obj" and eps == 1e-2:
-            assert s.last_windows < 0.5 * exact.last_windows  # (0.37 measured; exact trims by edge, too)
+            assert s.last_windows < 0.3 * exact.last_windows  # (0.12 measured)

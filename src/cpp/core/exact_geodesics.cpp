@@ -390,7 +390,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // The last windows propagated on each half-edge (MMP's edge partition, in small): a later window
   // is cut where one of them is shorter by a margin. Where D_u(p) < D_w(p), any path through p
   // along w is no shorter than u's path to p bent there, and a bent path is never the shortest.
-  // Approximate mode: real lengths lie within ξ of the window values, so the margin adds both ξ.
+  // Approximate mode: like the vertex and one-angle filters, this compares the values as if exact
+  // (a margin of both ξ made the mode slower than exact below ε = 1e-2); the merges' 0.2 ε reserve
+  // covers it in every measurement (errors 0.5–0.75 ε, unchanged).
   struct Lit {
     double b0 = 1, b1 = 0;  // empty
     Vec2 s{0, 0};
@@ -406,7 +408,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       const Lit& u = slots[k];
       const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
       if (!(hi > lo)) continue;
-      const double margin = tol * em.scale + w.xi + u.xi;
+      const double margin = tol * em.scale;
       // D_w − D_u on [lo, hi]: extreme at the ends or where the two sources and p are collinear.
       auto gap = [&](double x) { return w.sigma + norm(Vec2{x, 0} - w.s) - u.sigma - norm(Vec2{x, 0} - u.s); };
       double worst = std::min(gap(lo), gap(hi));
@@ -687,14 +689,15 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
     // this side of it, cross that path and are dominated beyond the crossing.
     double left_hi = std::min(w.b1, xc), right_lo = std::max(w.b0, xc);
-    // Approximate mode: only windows with exact values (ξ = 0) set the best path — a merged one's
-    // straight line to C is not a real path — and a window is cut by its least exact value.
+    // Approximate mode: a merged window's straight line to C is not a real path, but the real
+    // path bent where that line crosses the edge is at most ξ longer, so it sets the best at its
+    // value + ξ (merged windows alone set none before: the rule then went idle at small ε).
     const double best = apex_best[w.half_edge];
     if (geometric >= best * (1 + 1e-12) + tol * em.scale) {
       left_hi = std::min(left_hi, apex_point[w.half_edge]);
       right_lo = std::max(right_lo, apex_point[w.half_edge]);
-    } else if (xc >= w.b0 && xc <= w.b1 && geometric < best && w.xi == 0) {
-      apex_best[w.half_edge] = geometric;
+    } else if (xc >= w.b0 && xc <= w.b1 && geometric + w.xi < best) {
+      apex_best[w.half_edge] = geometric + w.xi;
       apex_point[w.half_edge] = xc;
     }
     // Children on A–C (rays entering at [b0, left_hi]) and C–B (rays entering at [right_lo, b1]).
