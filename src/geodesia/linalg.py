@@ -1,9 +1,10 @@
 """Pluggable sparse factorisation of symmetric positive-definite matrices.
 
 Backends, in the order ``backend="auto"`` tries them: ``cholmod`` (scikit-sparse), ``cholespy``
-(``pip install geodesia[fast]``: the fastest solves), ``cvxopt`` (CVXOPT's CHOLMOD, supernodal:
-3–4× faster factorisations than cholespy on mesh Laplacians but 2–2.5× slower single solves, so
-the better choice for build-once-query-few work; ``pip install geodesia[fast]``), ``pardiso``
+(``pip install geodesia[fast]``: the fastest solves and batches), ``cvxopt`` (CVXOPT's CHOLMOD:
+simplicial below 30k unknowns, solving as fast as cholespy and factorising 2–3× faster;
+supernodal above, factorising 3–4× faster but solving 1.5–2× slower; the better choice for
+build-once-query-few work; ``pip install geodesia[fast]``), ``pardiso``
 (pypardiso, MKL) and ``superlu`` (scipy, always there; COLAMD ordering, which is far faster than
 MMD_AT_PLUS_A on mesh matrices). Every `Factor` reports the backend it used. `factorize_many` factorises several matrices at once. (CVXOPT updates its factors in
 place, so two matrices of one pattern cannot share a symbolic analysis there.)
@@ -126,7 +127,10 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     A = cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(coo.data)), cvxopt.matrix(coo.row.astype(np.int64)),
                         cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
     with _CVXOPT_LOCK:
-        cholmod.options["supernodal"] = 2  # supernodal: several times faster than simplicial here
+        # Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x
+        # slower there) and its factorisation is still 2-3x faster; above, supernodal factorises
+        # twice as fast as simplicial (measured on the shared meshes' heat matrices).
+        cholmod.options["supernodal"] = 0 if n < 30_000 else 2
         F = cholmod.symbolic(A, uplo="L")
         cholmod.numeric(A, F)  # ArithmeticError when A is not positive definite
 
