@@ -119,6 +119,12 @@ def _cholespy(a: sp.csc_matrix, n: int) -> Factor:
 _CVXOPT_LOCK = threading.Lock()
 
 
+def _strictly_diagonally_dominant(a: sp.spmatrix) -> bool:
+    d = a.diagonal()
+    off = np.asarray(abs(a).sum(axis=1)).ravel() - np.abs(d)
+    return bool(np.all(d > off))
+
+
 def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     import cvxopt
     from cvxopt import cholmod
@@ -126,11 +132,14 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     coo = sp.tril(a).tocoo()
     A = cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(coo.data)), cvxopt.matrix(coo.row.astype(np.int64)),
                         cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
+    # Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x
+    # slower there) and its factorisation is still 2-3x faster; above, supernodal factorises twice
+    # as fast as simplicial (measured on the shared meshes' heat matrices). CVXOPT's simplicial
+    # factor is LDLᵀ, which does not refuse indefinite matrices: it is used only where strict
+    # diagonal dominance with a positive diagonal proves A positive definite (Gershgorin).
+    simplicial = n < 30_000 and _strictly_diagonally_dominant(a)
     with _CVXOPT_LOCK:
-        # Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x
-        # slower there) and its factorisation is still 2-3x faster; above, supernodal factorises
-        # twice as fast as simplicial (measured on the shared meshes' heat matrices).
-        cholmod.options["supernodal"] = 0 if n < 30_000 else 2
+        cholmod.options["supernodal"] = 0 if simplicial else 2
         F = cholmod.symbolic(A, uplo="L")
         cholmod.numeric(A, F)  # ArithmeticError when A is not positive definite
 
