@@ -420,18 +420,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
         if (lo <= w.b0 && hi >= w.b1) return false;
         if (lo <= w.b0) w.b0 = hi;
         else if (hi >= w.b1) w.b1 = lo;
-        continue;
       }
-      // u shorter on the part of the overlap at one end of w, up to where they cross once (exact
-      // values only: near a crossing no margin holds).
-      if (w.xi > 0 || u.xi > 0) continue;
-      const bool left = lo <= w.b0 && gap(lo) > margin, right = hi >= w.b1 && gap(hi) > margin;
-      if (left == right) continue;
-      const Window uw{w.half_edge, u.b0, u.b1, u.s, u.sigma, w.label, -1};
-      double x[2];
-      if (crossings(w, uw, lo, hi, x) != 1) continue;
-      if (left) w.b0 = x[0];
-      else w.b1 = x[0];
     }
     return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
   };
