@@ -393,22 +393,22 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // Approximate mode: like the vertex and one-angle filters, this compares the values as if exact
   // (a margin of both ξ made the mode slower than exact below ε = 1e-2); the merges' 0.2 ε reserve
   // covers it in every measurement (errors 0.5–0.75 ε, unchanged).
-  struct Lit {
+  struct Recent {
     double b0 = 1, b1 = 0;  // empty
     Vec2 s{0, 0};
-    double sigma = 0, xi = 0;
+    double sigma = 0;
   };
-  constexpr int kLitSlots = 2;
-  std::vector<Lit> lit(kLitSlots * em.half_edges.size());
-  std::vector<std::uint8_t> lit_next(em.half_edges.size(), 0);
+  constexpr int kRecent = 2;  // 3, 4 or 8 cut hardly more windows and cost more
+  std::vector<Recent> recent(kRecent * em.half_edges.size());
+  std::vector<std::uint8_t> recent_next(em.half_edges.size(), 0);
   // Narrows w to where neither beats it; false when nothing is left.
-  auto trim_by_lit = [&](Window& w) {
-    const Lit* slots = &lit[kLitSlots * static_cast<std::size_t>(w.half_edge)];
-    for (int k = 0; k < kLitSlots; ++k) {
-      const Lit& u = slots[k];
+  auto trim_by_recent = [&](Window& w) {
+    const double margin = tol * em.scale;
+    const Recent* slots = &recent[kRecent * static_cast<std::size_t>(w.half_edge)];
+    for (int k = 0; k < kRecent; ++k) {
+      const Recent& u = slots[k];
       const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
       if (!(hi > lo)) continue;
-      const double margin = tol * em.scale;
       // D_w − D_u on [lo, hi]: extreme at the ends or where the two sources and p are collinear.
       auto gap = [&](double x) { return w.sigma + norm(Vec2{x, 0} - w.s) - u.sigma - norm(Vec2{x, 0} - u.s); };
       double worst = std::min(gap(lo), gap(hi));
@@ -425,9 +425,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
   };
   auto remember = [&](const Window& w) {
-    Lit& slot = lit[kLitSlots * static_cast<std::size_t>(w.half_edge) + lit_next[w.half_edge]];
-    lit_next[w.half_edge] = static_cast<std::uint8_t>((lit_next[w.half_edge] + 1) % kLitSlots);
-    slot.b0 = w.b0, slot.b1 = w.b1, slot.s = w.s, slot.sigma = w.sigma, slot.xi = w.xi;
+    std::uint8_t& next = recent_next[w.half_edge];
+    recent[kRecent * static_cast<std::size_t>(w.half_edge) + next] = {w.b0, w.b1, w.s, w.sigma};
+    next = static_cast<std::uint8_t>((next + 1) % kRecent);
   };
   constexpr int scan_cap = 2;
   auto push_window = [&](Window w) {
@@ -640,7 +640,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     free_ids.push_back(id);
     if (key - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
-    if (!trim_by_lit(w)) continue;
+    if (!trim_by_recent(w)) continue;
     remember(w);
     if (++r.windows > max_windows)
       throw std::runtime_error("exact geodesics: window limit reached (numerical trouble?)");
