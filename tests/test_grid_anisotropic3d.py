@@ -128,6 +128,9 @@ def test_3d_metric_input_errors():
         gd.grid.distance([(1.0, 1.0, 1.0)], (4, 4, 4), metric=np.ones((4, 4, 3, 3, 3)))
     with pytest.raises(gd.InputError, match="metric"):
         gd.grid.geodesic_path(np.ones((4, 4, 4)), (1.0, 1.0, 1.0), metric=np.eye(2))
+    # Paths check the metric as the marching does: an invertible but indefinite one is refused.
+    with pytest.raises(gd.InputError, match="not positive definite"):
+        gd.grid.geodesic_path(np.ones((4, 4, 4)), (1.0, 1.0, 1.0), metric=np.diag([1.0, -1.0, 1.0]))
 
 
 def _needle(dim, cond=100.0):

@@ -71,14 +71,13 @@ def _normalise(seeds: Any, shape: Sequence[int], spacing: Any, cost: Any, speed:
     return shape, sp, pts, w, m
 
 
-def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
+def check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
+    """The metric as a float array of shape (d, d) or (*shape, d, d): finite, symmetric and
+    positive definite everywhere, else an InputError naming the first bad node."""
     d = len(shape)
     H = np.asarray(metric, dtype=np.float64)
-    if H.shape not in ((d, d), shape + (d, d)):
-        raise InputError(f"{where}: metric must have shape {(d, d)} or {shape + (d, d)}; got {H.shape}")
-    if H.ndim > 2:  # per-node stencils, weights and reverse stencils: about 130 bytes a node in 3D
-        require_memory((60.0 if d == 2 else 130.0) * float(np.prod(shape)), where, f"a {shape} metric field",
-                       "use a constant metric, a coarser grid or a cropped region")
+    if H.shape not in ((d, d), tuple(shape) + (d, d)):
+        raise InputError(f"{where}: metric must have shape {(d, d)} or {tuple(shape) + (d, d)}; got {H.shape}")
     Hs = H.reshape(-1, d, d)
     scale = np.abs(Hs).max(axis=(1, 2))
     if not np.all(np.isfinite(Hs)) or np.any([np.abs(Hs[:, i, j] - Hs[:, j, i]) > 1e-12 * scale
@@ -93,7 +92,16 @@ def _check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
         bad |= ~(a * (e * k - f * f) - b * (b * k - f * c) + c * (b * f - e * c) > 0)
     if bad.any():
         raise InputError(f"{where}: metric at node {int(np.argmax(bad))} is not positive definite")
-    return np.ascontiguousarray(Hs.ravel())
+    return H
+
+
+def _metric_for_core(metric: Any, shape: tuple, where: str) -> np.ndarray:
+    H = check_metric(metric, shape, where)
+    d = len(shape)
+    if H.ndim > 2:  # per-node stencils, weights and reverse stencils: about 130 bytes a node in 3D
+        require_memory((60.0 if d == 2 else 130.0) * float(np.prod(shape)), where, f"a {shape} metric field",
+                       "use a constant metric, a coarser grid or a cropped region")
+    return np.ascontiguousarray(H.ravel())
 
 
 def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
@@ -126,7 +134,7 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
     if factored and metric is not None:
         raise InputError(f"{where}: factored=True is for isotropic costs (not with a metric)")
     if metric is not None:  # Riemannian: the Selling-stencil scheme (first order, monotone)
-        H = _check_metric(metric, shape, where)
+        H = _metric_for_core(metric, shape, where)
         dist, labels, accepted, _ = _core.anisotropic_grid_fast_marching(
             np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32), H,
             np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),

@@ -8,6 +8,7 @@ import numpy as np
 from scipy.ndimage import map_coordinates
 
 from ..errors import InputError, SolverError
+from .marching import check_metric
 
 __all__ = ["geodesic_path"]
 
@@ -93,13 +94,5 @@ def geodesic_path(U: Any, start: Any, spacing: Any = 1.0, *, metric: Any = None,
 def _inverse_metric(metric: Any, shape: tuple) -> np.ndarray | None:
     if metric is None:
         return None
-    d = len(shape)
-    H = np.asarray(metric, dtype=np.float64)
-    if H.shape not in ((d, d), tuple(shape) + (d, d)) or not np.all(np.isfinite(H)):
-        raise InputError(f"grid.geodesic_path: metric must be finite of shape {(d, d)} or {tuple(shape) + (d, d)}; "
-                         f"got {H.shape}")
-    try:
-        inv = np.linalg.inv(H)
-    except np.linalg.LinAlgError:
-        raise InputError("grid.geodesic_path: metric is singular") from None
-    return inv
+    # The marching's own checks (a path descends the field that metric produced): SPD, so invertible.
+    return np.linalg.inv(check_metric(metric, tuple(shape), "grid.geodesic_path"))
