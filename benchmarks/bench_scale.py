@@ -3,6 +3,7 @@ dask LocalCluster (1 vs 2 worker processes, peak memory per worker) against loop
 (exact) and potpourri3d (heat) on the same sources, in the same run.
 
     python benchmarks/bench_scale.py [mesh] [-n SOURCES]
+    python benchmarks/bench_scale.py fandisk.obj --radius 0.05    # sparse, vs local_gdist_matrix
     python benchmarks/bench_scale.py --smoke
 """
 
@@ -23,6 +24,9 @@ def main():
     parser.add_argument("-n", type=int, default=200)
     parser.add_argument("--methods", default="exact,fast_marching,heat", help="comma-separated")
     parser.add_argument("--smoke", action="store_true")
+    parser.add_argument("--radius", type=float, default=0,
+                        help="only the sparse exact matrix within this fraction of the bounding-box diagonal "
+                             "(ours vs tvb-gdist's local_gdist_matrix)")
     args = parser.parse_args()
     print(machine())
     if args.smoke:
@@ -32,6 +36,9 @@ def main():
         n = args.n
     v, f = clean(mesh)
     mesh = gd.TriangleMesh(v, f)
+    if args.radius > 0:
+        sparse_bench(mesh, v, f, args.radius)
+        return
     sources = np.linspace(0, mesh.n_vertices - 1, n).astype(np.int64)
     print(f"{mesh.n_vertices} vertices, {n} sources x all vertices")
     methods = args.methods.split(",")
@@ -67,6 +74,30 @@ def main():
         print(f"  heat: ours (one factorisation, batched) / potpourri3d loop = {t_ours / t:.2f}")
     except ImportError:
         pass
+
+
+def sparse_bench(mesh, v, f, fraction):
+    """All pairs within a radius as a sparse matrix: ours (exact, max_distance, threads) against
+    tvb-gdist's local_gdist_matrix (Kirsanov's MMP per vertex, stopped at the radius) on the same work."""
+    radius = fraction * float(np.linalg.norm(np.ptp(v, axis=0)))
+    t1, S1 = clock(lambda: gd.pairwise_distances(mesh, method="exact", max_distance=radius, workers=1))
+    t2, S2 = clock(lambda: gd.pairwise_distances(mesh, method="exact", max_distance=radius, workers=2))
+    line = (f"  sparse exact within {fraction:g} of the diagonal: {S2.nnz / mesh.n_vertices:.0f} entries per row; "
+            f"ours 1 worker {t1:.2f} s, 2 workers {t2:.2f} s (speed-up {t1 / t2:.2f})")
+    try:
+        import gdist
+    except ImportError:
+        print(line)
+        return
+    t_gd, G = clock(lambda: gdist.local_gdist_matrix(v, f.astype(np.int32), max_distance=radius))
+    G = G.tocsr()
+    # Compare where both hold a distance (ours also keeps the zero diagonal; entries right at the
+    # radius may fall on either side of it).
+    common = (S2 != 0).multiply(G != 0)
+    diff = abs((S2 - G).multiply(common)).max() / radius if common.nnz else float("nan")
+    print(f"{line}; tvb-gdist local_gdist_matrix {t_gd:.2f} s: ours (2 workers) / tvb-gdist {t2 / t_gd:.3f}, "
+          f"(1 worker) {t1 / t_gd:.3f}; off-diagonal entries ours {S2.nnz - S2.diagonal().size} vs theirs "
+          f"{G.nnz}, max |difference| {diff:.1e} of the radius over the {common.nnz} in common")
 
 
 def dask_bench(mesh, sources, method):

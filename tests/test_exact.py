@@ -334,3 +334,22 @@ def test_face_point_target_with_a_face_point_source_is_an_upper_bound():
     straight = np.linalg.norm(t_xyz - s_xyz)  # the plane: the exact distance
     assert straight - 1e-12 <= far.length <= straight * 1.1  # through a corner of the source face
     assert far.points[0] == pytest.approx(s_xyz, abs=1e-12) and far.points[-1] == pytest.approx(t_xyz, abs=1e-12)
+
+
+def test_local_queries_reuse_scratch_without_leaking_state():
+    # Sweeps keep their per-half-edge scratch per thread and reset what they wrote: a local query
+    # after other meshes' local queries (same half-edge count) must equal one after a full sweep
+    # (which releases the scratch), and the full sweep's values below the radius.
+    a = gd.examples.plane_grid(20, 20, jitter=0.3, seed=1)
+    b = gd.examples.plane_grid(20, 20, jitter=0.3, seed=2)
+    sa, sb = gd.ExactSolver(a), gd.ExactSolver(b)
+    r = 0.3
+    for v in (0, 57, 210):
+        sa.distance(v, max_distance=r)
+    after_local = sb.distance(5, max_distance=r)
+    full = sb.distance(5)
+    after_full = sb.distance(5, max_distance=r)
+    np.testing.assert_array_equal(after_local, after_full)
+    near = full <= r
+    np.testing.assert_array_equal(after_local[near], full[near])
+    assert np.all(np.isinf(after_local[~near]))

@@ -148,6 +148,51 @@ inline double ray_hit(Vec2 s, double x, Vec2 p, Vec2 q) {
   return cross(p - s, d) / den;  // p + t e on the ray: cross(p + t e − s, d) = 0
 }
 
+struct Recent {
+  double b0 = 1, b1 = 0;  // empty
+  Vec2 s{0, 0};
+  double sigma = 0;
+};
+constexpr int kRecent = 2;  // 3, 4 or 8 cut hardly more windows and cost more
+
+// What a sweep keeps per half-edge, reused by the next sweep on the same thread: only the entries
+// a sweep wrote are reset, so a query stopped early (max_distance, targets) costs what it touches,
+// not O(half-edges) of allocation and page faults (fandisk: 1.4 ms per call before). After a
+// sweep that wrote much of it, the memory is released instead of kept.
+struct SweepScratch {
+  std::vector<double> apex_best, apex_point;
+  std::vector<Recent> recent;
+  std::vector<std::uint8_t> recent_next, touched_flag;
+  std::vector<index_t> touched;
+  bool in_use = false;
+
+  void begin(std::size_t n_half_edges) {
+    in_use = true;
+    if (apex_best.size() == n_half_edges) return;
+    apex_best.assign(n_half_edges, kInf);
+    apex_point.assign(n_half_edges, 0.0);
+    recent.assign(kRecent * n_half_edges, Recent{});
+    recent_next.assign(n_half_edges, 0);
+    touched_flag.assign(n_half_edges, 0);
+    touched.clear();
+  }
+  void touch(index_t h) {
+    if (!touched_flag[h]) touched_flag[h] = 1, touched.push_back(h);
+  }
+  void end() {
+    in_use = false;
+    if (4 * touched.size() > apex_best.size()) {  // a wide sweep: give the memory back
+      *this = SweepScratch{};
+      return;
+    }
+    for (index_t h : touched) {
+      apex_best[h] = kInf, apex_point[h] = 0, recent_next[h] = 0, touched_flag[h] = 0;
+      for (int k = 0; k < kRecent; ++k) recent[kRecent * static_cast<std::size_t>(h) + k] = Recent{};
+    }
+    touched.clear();
+  }
+};
+
 }  // namespace
 
 ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* edge_lengths, std::int64_t n_lengths)
@@ -282,9 +327,18 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   double xi_max = 0;
   auto vertex_xi = [&](index_t v) { return approximate ? xi_v[v] : 0.0; };
 
-  // Per half-edge (face entered through that edge): the best direct distance to the face's apex
-  // among windows on it, and where that path crossed the edge ("one angle" rule).
-  std::vector<double> apex_best(em.half_edges.size(), kInf), apex_point(em.half_edges.size(), 0.0);
+  // Per-half-edge state (the one-angle rule's best apex path, the recent windows): per-thread
+  // scratch, reset where this sweep wrote it, so a local query costs what it touches.
+  thread_local SweepScratch kept;
+  SweepScratch fresh;  // a nested sweep on this thread (none today) must not share `kept`
+  SweepScratch& scratch = kept.in_use ? fresh : kept;
+  scratch.begin(em.half_edges.size());
+  struct Release {
+    SweepScratch& s;
+    ~Release() { s.end(); }
+  } release{scratch};
+  std::vector<double>& apex_best = scratch.apex_best;
+  std::vector<double>& apex_point = scratch.apex_point;
 
   std::vector<Window> pool;
   pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
@@ -393,18 +447,10 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // Approximate mode: like the vertex and one-angle filters, this compares the values as if exact
   // (a margin of both ξ made the mode slower than exact below ε = 1e-2); the merges' 0.2 ε reserve
   // covers it in every measurement (errors 0.5–0.75 ε, unchanged).
-  struct Recent {
-    double b0 = 1, b1 = 0;  // empty
-    Vec2 s{0, 0};
-    double sigma = 0;
-  };
-  constexpr int kRecent = 2;  // 3, 4 or 8 cut hardly more windows and cost more
-  std::vector<Recent> recent(kRecent * em.half_edges.size());
-  std::vector<std::uint8_t> recent_next(em.half_edges.size(), 0);
   // Narrows w to where neither beats it; false when nothing is left.
   auto trim_by_recent = [&](Window& w) {
     const double margin = tol * em.scale;
-    const Recent* slots = &recent[kRecent * static_cast<std::size_t>(w.half_edge)];
+    const Recent* slots = &scratch.recent[kRecent * static_cast<std::size_t>(w.half_edge)];
     for (int k = 0; k < kRecent; ++k) {
       const Recent& u = slots[k];
       const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
@@ -425,8 +471,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
   };
   auto remember = [&](const Window& w) {
-    std::uint8_t& next = recent_next[w.half_edge];
-    recent[kRecent * static_cast<std::size_t>(w.half_edge) + next] = {w.b0, w.b1, w.s, w.sigma};
+    scratch.touch(w.half_edge);
+    std::uint8_t& next = scratch.recent_next[w.half_edge];
+    scratch.recent[kRecent * static_cast<std::size_t>(w.half_edge) + next] = {w.b0, w.b1, w.s, w.sigma};
     next = static_cast<std::uint8_t>((next + 1) % kRecent);
   };
   constexpr int scan_cap = 2;
@@ -686,6 +733,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       left_hi = std::min(left_hi, apex_point[w.half_edge]);
       right_lo = std::max(right_lo, apex_point[w.half_edge]);
     } else if (xc >= w.b0 && xc <= w.b1 && geometric + w.xi < best) {
+      scratch.touch(w.half_edge);
       apex_best[w.half_edge] = geometric + w.xi;
       apex_point[w.half_edge] = xc;
     }
