@@ -30,7 +30,9 @@ target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
   target_compile_options(geodesia_core PRIVATE /W4)
 else()
-  target_compile_options(geodesia_core PRIVATE -Wall -Wextra -O3)
+  # -fno-math-errno: sqrt compiles to one instruction (no errno branch and library call); the
+  # core never reads errno.
+  target_compile_options(geodesia_core PRIVATE -Wall -Wextra -O3 -fno-math-errno)
 endif()
 
 find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
