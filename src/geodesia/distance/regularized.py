@@ -154,10 +154,8 @@ class RegularizedSolver:
 
     def _factor_for(self, rho: float):
         """The factorisation of αW + ρL (cached per ρ; ρ only doubles or halves)."""
-        if rho not in self._factors:
-            K = self.alpha * self._W + rho * self._L + self._eps_M
-            self._factors[rho] = factorize(K.tocsc(), self._backend_name)
-        return self._factors[rho]
+        return _cached_factor(self._factors, rho, lambda: self.alpha * self._W + rho * self._L + self._eps_M,
+                              self._backend_name)
 
     def _pins(self, pts):
         """Active indices pinned by the sources and their values (0, or in-face corner distances)."""
@@ -236,10 +234,7 @@ class RegularizedSolver:
                 np.sum((D @ y) ** 2 / np.maximum(self._vertex_area, 1e-300)))
             if r <= eps_pri and s <= eps_dual:
                 break
-            if r > mu * s:
-                rho *= tau
-            elif s > mu * r:
-                rho /= tau
+            rho = _balanced(rho, r, s, mu, tau)
         else:
             warnings.warn(f"RegularizedSolver: ADMM stopped at max_iterations={self.max_iterations} before "
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
@@ -276,12 +271,7 @@ class RegularizedSolver:
         A = self._total_area
         rho1, rho2 = rho * np.sqrt(A), rho / np.sqrt(A)
         Mv = sp.diags(a)
-        factors: dict = {}
-
-        def factor_for(r1: float, r2: float):
-            if (r1, r2) not in factors:
-                factors[(r1, r2)] = factorize(((self.alpha + r1) * L + r2 * Mv).tocsc(), self._backend_name)
-            return factors[(r1, r2)]
+        factors: dict = {}  # (ρ₁, ρ₂) -> factorisation of (α + ρ₁)W_D + ρ₂M_V, for this call only
         MP = 0.5 * np.repeat(a[:, None], n, axis=1)  # ½ A_V A_Vᵀ M_V⁻¹ = ½ a 1ᵀ
         X = np.zeros((n, n))
         R = np.zeros((n, n))
@@ -294,7 +284,8 @@ class RegularizedSolver:
         K = np.zeros((n, n))
         diag = np.arange(n)
         for it in range(1, max_iterations + 1):
-            factor = factor_for(rho1, rho2)
+            factor = _cached_factor(factors, (rho1, rho2), lambda: (self.alpha + rho1) * L + rho2 * Mv,
+                                    self._backend_name)
             X = factor.solve(MP - D @ Y + rho1 * (D @ Z) - Mv @ H + rho2 * (Mv @ U))
             R = factor.solve(MP - D @ S + rho1 * (D @ Q) - Mv @ K + rho2 * (Mv @ U.T))
             GX, GR = G @ X, G @ R
@@ -319,8 +310,7 @@ class RegularizedSolver:
                 dual1 = rho1 * np.sqrt(0.5 * (np.mean((Z - Z_old) ** 2) + np.mean((Q - Q_old) ** 2)))
                 dual2 = rho2 * change * scale
                 primal2 = primal * scale
-                rho1 = rho1 * 2 if gradient > 10 * dual1 else rho1 / 2 if dual1 > 10 * gradient else rho1
-                rho2 = rho2 * 2 if primal2 > 10 * dual2 else rho2 / 2 if dual2 > 10 * primal2 else rho2
+                rho1, rho2 = _balanced(rho1, gradient, dual1), _balanced(rho2, primal2, dual2)
         else:
             warnings.warn(f"{where}: stopped at max_iterations={max_iterations} before reaching tol={tol}",
                           GeodesiaWarning, stacklevel=2)
@@ -328,6 +318,23 @@ class RegularizedSolver:
         out = np.full((self.mesh.n_vertices, self.mesh.n_vertices), np.inf)
         out[np.ix_(self._active, self._active)] = U
         return out
+
+
+def _balanced(rho: float, primal: float, dual: float, mu: float = 10.0, tau: float = 2.0) -> float:
+    """Residual balancing (Boyd et al. 2011, §3.4.1): ρ·τ when the primal residual exceeds μ times
+    the dual one, ρ/τ in the opposite case, else ρ."""
+    if primal > mu * dual:
+        return rho * tau
+    if dual > mu * primal:
+        return rho / tau
+    return rho
+
+
+def _cached_factor(cache: dict, key, matrix, backend: str):
+    """The factorisation of ``matrix()`` under ``key`` in ``cache``, built on first use."""
+    if key not in cache:
+        cache[key] = factorize(matrix().tocsc(), backend)
+    return cache[key]
 
 
 def _project_columns(v: np.ndarray) -> np.ndarray:
