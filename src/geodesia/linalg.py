@@ -6,8 +6,9 @@ simplicial below 30k unknowns, solving as fast as cholespy and factorising 2–3
 supernodal above, factorising 3–4× faster but solving 1.5–2× slower; the better choice for
 build-once-query-few work; ``pip install geodesia[fast]``), ``pardiso``
 (pypardiso, MKL) and ``superlu`` (scipy, always there; COLAMD ordering, which is far faster than
-MMD_AT_PLUS_A on mesh matrices). Every `Factor` reports the backend it used. `factorize_many` factorises several matrices at once. (CVXOPT updates its factors in
-place, so two matrices of one pattern cannot share a symbolic analysis there.)
+MMD_AT_PLUS_A on mesh matrices). Every `Factor` reports the backend it used. `factorize_many`
+factorises several matrices at once. (CVXOPT updates its factors in place, so two matrices of
+one pattern cannot share a symbolic analysis there.)
 """
 
 from __future__ import annotations
@@ -141,7 +142,7 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     with _CVXOPT_LOCK:
         cholmod.options["supernodal"] = 0 if simplicial else 2
         F = cholmod.symbolic(A, uplo="L")
-        cholmod.numeric(A, F)  # ArithmeticError when A is not positive definite
+        cholmod.numeric(A, F)  # supernodal: ArithmeticError when A is not positive definite
 
     def solve(b: np.ndarray) -> np.ndarray:
         B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place

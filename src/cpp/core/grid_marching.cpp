@@ -283,6 +283,26 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
     return m ? factored_solve(alpha, beta, sign, v, m, t0, W(i) * W(i)) : kInf;
   };
 
+  // Replaces (u, label) of node j by the best first-order factored value over the seeds of j's
+  // Computed neighbours, when there is one.
+  auto best_factored = [&](std::int64_t j, const std::int64_t* xj, double& u, std::int32_t& label) {
+    std::int32_t tried[6];
+    int n_tried = 0;
+    double best = kInf;
+    std::int32_t best_label = label;
+    for (int k = 0; k < d; ++k)
+      for (int side = -1; side <= 1; side += 2) {
+        const std::int64_t y = xj[k] + side;
+        if (y < 0 || y >= o.shape[k]) continue;
+        const std::int64_t jj = j + side * stride[k];
+        if (!computed(jj) || std::find(tried, tried + n_tried, r.label[jj]) != tried + n_tried) continue;
+        tried[n_tried++] = r.label[jj];  // each seed once (neighbours mostly share one)
+        const double uf = factored_value(j, xj, r.label[jj], 1);
+        if (uf < best) best = uf, best_label = r.label[jj];
+      }
+    if (std::isfinite(best)) u = best, label = best_label;
+  };
+
   while (!heap.empty()) {
     const std::int64_t i = heap.pop().second;
     if (computed(i)) continue;  // a stale entry: the node was accepted through a smaller key
@@ -311,23 +331,7 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
         std::int64_t xj[3] = {xi[0], xi[1], xi[2]};
         xj[k] = y;
         double u = first_order(j, xj, &lab);
-        if (o.factored && lab >= 0) {  // the best factored value over the seeds of j's supports
-          std::int32_t tried[6];
-          int n_tried = 0;
-          double best_f = kInf;
-          std::int32_t best_lab = lab;
-          for (int kk = 0; kk < d; ++kk)
-            for (int sd = -1; sd <= 1; sd += 2) {
-              const std::int64_t yy = xj[kk] + sd;
-              if (yy < 0 || yy >= o.shape[kk]) continue;
-              const std::int64_t jj = j + sd * stride[kk];
-              if (!computed(jj) || std::find(tried, tried + n_tried, r.label[jj]) != tried + n_tried) continue;
-              tried[n_tried++] = r.label[jj];  // each seed once (neighbours mostly share one)
-              const double uf = factored_value(j, xj, r.label[jj], 1);
-              if (uf < best_f) best_f = uf, best_lab = r.label[jj];
-            }
-          if (std::isfinite(best_f)) u = best_f, lab = best_lab;
-        }
+        if (o.factored && lab >= 0) best_factored(j, xj, u, lab);
         if (u < r.distance[j] && u <= o.max_distance) {
           r.distance[j] = u;
           r.label[j] = lab;
