@@ -25,6 +25,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/signpost_triangulation.cpp
   src/cpp/core/flip_geodesics.cpp
   src/cpp/core/path_correction.cpp
+  src/cpp/core/regularized_step.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -54,6 +55,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_grid.cpp
   src/cpp/bindings/bind_trace.cpp
   src/cpp/bindings/bind_flip.cpp
+  src/cpp/bindings/bind_regularized.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

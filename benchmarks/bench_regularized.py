@@ -14,7 +14,17 @@ import warnings
 import numpy as np
 
 import geodesia as gd
+from geodesia.distance.regularized import _project
 from _common import default_source, load_quietly, machine, mesh_paths
+
+
+def _median_ms(f, repeat=15):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
 
 
 def bench(name, mesh, alphas):
@@ -27,14 +37,21 @@ def bench(name, mesh, alphas):
     ok = np.isfinite(exact)
     err = lambda d: float(np.mean(np.abs(d[ok] - exact[ok])) / exact[ok].max())  # noqa: E731
     parts = [f"{name:20s} {mesh.n_faces:7d} F  heat solve {t_heat * 1e3:.1f} ms err {err(dh):.2%}"]
+    # The per-iteration yardstick: one back-substitution plus the unit-disc projection.
+    solver = gd.RegularizedSolver(mesh)
+    rhs, grads = np.random.default_rng(0).random(solver._G.shape[1]), solver._G @ dh[solver._active]
+    t_step = _median_ms(lambda: solver._factor.solve(rhs)) + _median_ms(lambda: _project(grads))
     for a in alphas:
         solver = gd.RegularizedSolver(mesh, alpha=a * mesh.diagonal)
+        solver.distance(src)  # builds the warm start's heat solver
         t0 = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gd.GeodesiaWarning)
             d = solver.distance(src)
         t = time.perf_counter() - t0
-        parts.append(f"α={a:g}·diag: {solver.last_iterations} it, {t / t_heat:.0f}× heat, err {err(d):.2%}")
+        per_it = (t - t_heat) / solver.last_iterations
+        parts.append(f"α={a:g}·diag: {solver.last_iterations} it, {t / t_heat:.0f}× heat, "
+                     f"{per_it / t_step:.2f}× (solve+proj)/it, err {err(d):.2%}")
     print("  ".join(parts))
 
 

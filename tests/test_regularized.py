@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import geodesia as gd
-from conftest import two_components
+from conftest import shared_mesh_path, two_components
 
 
 def grad_norms(solver, d):
@@ -49,6 +49,66 @@ def test_unique_minimiser_from_different_starts():
     a = gd.RegularizedSolver(m, alpha=0.05, rel_tol=1e-3, warm_start=True).distance(7)
     b = gd.RegularizedSolver(m, alpha=0.05, rel_tol=1e-3, warm_start=False).distance(7)
     assert np.abs(a - b).max() < 1e-2 * a.max()
+
+
+def test_fused_step_matches_the_sparse_operators():
+    """The C++ z/y step equals the textbook formulas written with G and D = GᵀA."""
+    from geodesia import _core
+    from geodesia.distance.regularized import _project
+
+    m = gd.examples.plane_grid(9, 9, jitter=0.3, seed=4)
+    solver = gd.RegularizedSolver(m)
+    rng = np.random.default_rng(0)
+    u = rng.random(m.n_vertices) * 3
+    z0, y0 = rng.normal(size=2 * m.n_faces), rng.normal(size=2 * m.n_faces)
+    rho, relax = 0.7, 1.7
+    gu = solver._G @ u
+    hat = relax * gu + (1 - relax) * z0
+    z_ref = _project(hat + y0 / rho)
+    y_ref = y0 + rho * (hat - z_ref)
+    z, y = z0.copy(), y0.copy()
+    Dz, Dy, primal2, gradient2, z2 = _core.admm_gradient_step(
+        solver._faces, solver._hat_gradients, solver._face_weight, u, rho, relax, z, y)
+    assert np.allclose(z, z_ref, atol=1e-13) and np.allclose(y, y_ref, atol=1e-13)
+    assert np.allclose(Dz, solver._D @ z_ref, atol=1e-12) and np.allclose(Dy, solver._D @ y_ref, atol=1e-12)
+    area = solver._area
+    assert np.isclose(primal2, area @ (gu - z_ref) ** 2) and np.isclose(gradient2, area @ gu ** 2)
+    assert np.isclose(z2, area @ z_ref ** 2)
+    assert np.all(np.hypot(*z.reshape(-1, 2).T) <= 1 + 1e-15)
+    bad = solver._faces.copy()
+    bad[3, 1] = m.n_vertices
+    with pytest.raises(ValueError, match="out of range"):
+        _core.admm_gradient_step(bad, solver._hat_gradients, solver._face_weight, u, rho, relax, z, y)
+    with pytest.raises(ValueError, match="rho"):
+        _core.admm_gradient_step(solver._faces, solver._hat_gradients, solver._face_weight, u, 0.0, relax, z, y)
+    with pytest.raises(ValueError, match="disagree"):
+        _core.admm_gradient_step(solver._faces, solver._hat_gradients, solver._face_weight, u, rho, relax, z[:-2], y)
+
+
+def test_default_tolerances_stop_near_the_minimiser():
+    """ρ balances the residuals relative to their tolerances: stopping at the reference tolerances
+    lands close to the converged minimiser (balancing the raw residuals stopped 1.3 % away here,
+    in as many iterations; on armadillo it needed 407 instead of 44)."""
+    m = gd.examples.plane_grid(61, 61, jitter=0.3, seed=1)
+    solver = gd.RegularizedSolver(m, alpha=0.01 * m.diagonal)
+    d = solver.distance(0)
+    assert solver.last_iterations <= 40
+    tight = gd.RegularizedSolver(m, alpha=0.01 * m.diagonal, rel_tol=1e-5, abs_tol=1e-10, max_iterations=4000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        ref = tight.distance(0)
+    assert np.abs(d - ref).mean() < 0.005 * ref.max()
+
+
+@pytest.mark.parametrize("name", ["spot.obj", "armadillo.obj"])
+def test_shared_meshes_converge_within_200_iterations(name):
+    """The issue's target at the reference tolerances; armadillo was the slow one (400–770)."""
+    m = gd.load(shared_mesh_path(name))
+    for alpha in (0.0, 0.01 * m.diagonal):
+        solver = gd.RegularizedSolver(m, alpha=alpha)
+        d = solver.distance(0)
+        assert solver.last_iterations <= 200
+        assert d[0] == 0 and np.all(np.isfinite(d)) and np.all(d >= 0)
 
 
 def test_components_without_source_and_options():

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from .. import operators
+from .. import _core, operators
 from ..errors import GeodesiaWarning, InputError
 from ..linalg import factorize
 from ..mesh import TriangleMesh
@@ -87,7 +87,11 @@ class RegularizedSolver:
         self._active, self._index, faces = operators.referenced_numbering(mesh, tri.faces)
         n = len(self._active)
         self._G = operators.gradient(faces, tri.lengths, n)                  # (2F, n) per-face frames
-        self._area = np.repeat(tri.weight * operators.face_areas(tri.lengths), 2)  # per gradient row
+        # The ADMM z/y step runs fused in C++ on these per-face arrays (the same frames as G).
+        self._faces = np.ascontiguousarray(faces, dtype=np.int64)
+        self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
+        self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
+        self._area = np.repeat(self._face_weight, 2)  # per gradient row
         self._D = operators.divergence(faces, tri.lengths, n, tri.weight)    # Gᵀ A
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
         M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
@@ -106,6 +110,7 @@ class RegularizedSolver:
         self._factors: dict = {}  # ρ -> factorisation of αW + ρL (non-Dirichlet regularisers)
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._total_area = float(self._vertex_area.sum())
+        self._heat = None  # the warm start's HeatSolver, built on first use
         self.last_iterations = 0
 
     def distance(self, sources: Any) -> np.ndarray:
@@ -178,8 +183,20 @@ class RegularizedSolver:
         first = np.unique(pinned[order], return_index=True)[1]
         return pinned[order][first], values[order][first]
 
+    def _heat_start(self, sources: Any) -> np.ndarray:
+        """The heat method's distance on the active vertices (0 where unreachable), its solver
+        factored once per RegularizedSolver."""
+        if self._heat is None:
+            from .heat import HeatSolver
+
+            self._heat = HeatSolver(self.mesh)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", GeodesiaWarning)
+            u0 = self._heat.distance(sources)[self._active]
+        return np.where(np.isfinite(u0), u0, 0.0)
+
     def _admm(self, pinned: np.ndarray, values: np.ndarray, sources: Any) -> np.ndarray:
-        G, D, area = self._G, self._D, self._area
+        G, D = self._G, self._D
         n = G.shape[1]
         # Constrained solves K u = r with u[pinned] = values: u = K⁻¹(r − E λ), λ from a k×k system
         # (its pieces cached per factorisation).
@@ -203,38 +220,31 @@ class RegularizedSolver:
 
         rho = np.sqrt(self._total_area)  # the paper's scaling of the penalty
         relax, mu, tau = 1.7, 10.0, 2.0
-        if self.warm_start:
-            from .heat import HeatSolver
-
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", GeodesiaWarning)
-                u0 = HeatSolver(self.mesh).distance(sources)[self._active]
-            u0 = np.where(np.isfinite(u0), u0, 0.0)
-        else:
-            u0 = np.zeros(n)
-        z = _project(G @ u0)
+        u = self._heat_start(sources) if self.warm_start else np.zeros(n)
+        z = _project(G @ u)
         y = np.zeros_like(z)
         b = self._vertex_area  # ∫u as A_Vᵀu
-        sqrt_rows, sqrt_n = np.sqrt(len(z)), np.sqrt(n)
-        u = u0
+        inv_b = 1.0 / np.maximum(b, 1e-300)
+        Dz, Dy = D @ z, np.zeros(n)  # carried over: each iteration needs D z and D y once
+        abs_pri = self.abs_tol * np.sqrt(self._total_area)
+        abs_dual = self.abs_tol * np.sqrt(n)
         for it in range(1, self.max_iterations + 1):
-            rhs = b - D @ y + rho * (D @ z)
-            u = solve(rhs, rho)
-            gu = G @ u
-            z_old = z
-            gu_hat = relax * gu + (1 - relax) * z_old
-            z = _project(gu_hat + y / rho)
-            y = y + rho * (gu_hat - z)
+            u = np.ascontiguousarray(solve(b - Dy + rho * Dz, rho))
+            # z ← P(ĝ + y/ρ), y ← y + ρ(ĝ − z) with ĝ = relax·∇u + (1 − relax)·z, in place, fused in C++.
+            Dz_new, Dy, primal2, gradient2, z2 = _core.admm_gradient_step(
+                self._faces, self._hat_gradients, self._face_weight, u, rho, relax, z, y)
             # Residuals in the area-weighted norms of the problem.
-            r = np.sqrt(np.sum(area * (gu - z) ** 2))
-            s = rho * np.sqrt(np.sum((D @ (z - z_old)) ** 2 / np.maximum(self._vertex_area, 1e-300)))
-            eps_pri = self.abs_tol * sqrt_rows * np.sqrt(self._total_area / len(z)) + self.rel_tol * max(
-                np.sqrt(np.sum(area * gu ** 2)), np.sqrt(np.sum(area * z ** 2)))
-            eps_dual = self.abs_tol * sqrt_n + self.rel_tol * np.sqrt(
-                np.sum((D @ y) ** 2 / np.maximum(self._vertex_area, 1e-300)))
+            r = np.sqrt(primal2)
+            s = rho * _weighted_norm(Dz_new - Dz, inv_b)
+            eps_pri = abs_pri + self.rel_tol * np.sqrt(max(gradient2, z2))
+            eps_dual = abs_dual + self.rel_tol * _weighted_norm(Dy, inv_b)
+            Dz = Dz_new
             if r <= eps_pri and s <= eps_dual:
                 break
-            rho = _balanced(rho, r, s, mu, tau)
+            # Balance the residuals relative to their tolerances (Wohlberg 2017), not in absolute
+            # terms: the two live in different units, and balancing them raw left ρ stuck with
+            # the primal residual 100× over its tolerance (armadillo: 407 iterations, now 44).
+            rho = _balanced(rho, r / eps_pri, s / eps_dual, mu, tau)
         else:
             warnings.warn(f"RegularizedSolver: ADMM stopped at max_iterations={self.max_iterations} before "
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
@@ -337,17 +347,27 @@ def _cached_factor(cache: dict, key, matrix, backend: str):
     return cache[key]
 
 
+def _weighted_norm(x: np.ndarray, weight: np.ndarray) -> float:
+    """√(Σ wᵢ xᵢ²)."""
+    return float(np.sqrt(np.dot(weight, x * x)))
+
+
 def _project_columns(v: np.ndarray) -> np.ndarray:
     """Per face (pairs of rows) and per column, the projection onto the unit disc."""
     g = v.reshape(-1, 2, v.shape[1])
-    norm = np.sqrt(g[:, 0] ** 2 + g[:, 1] ** 2)
-    scale = np.where(norm > 1, 1 / np.maximum(norm, 1e-300), 1.0)
-    return (g * scale[:, None, :]).reshape(v.shape)
+    return (g / _disc_scale(g[:, 0], g[:, 1])[:, None, :]).reshape(v.shape)
 
 
 def _project(v: np.ndarray) -> np.ndarray:
     """Per face (pairs of rows), the projection onto the unit disc."""
     g = v.reshape(-1, 2)
-    norm = np.hypot(g[:, 0], g[:, 1])
-    scale = np.where(norm > 1, 1 / np.maximum(norm, 1e-300), 1.0)
-    return (g * scale[:, None]).reshape(-1)
+    return (g / _disc_scale(g[:, 0], g[:, 1])[:, None]).reshape(-1)
+
+
+def _disc_scale(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """max(|(a, b)|, 1): dividing by it projects onto the unit disc (in place ufuncs: this runs
+    once per ADMM iteration over every face)."""
+    n2 = a * a
+    n2 += b * b
+    np.maximum(n2, 1.0, out=n2)
+    return np.sqrt(n2, out=n2)
