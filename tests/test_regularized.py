@@ -56,9 +56,11 @@ def test_fused_step_matches_the_sparse_operators():
     from geodesia import _core
     from geodesia.distance.regularized import _project
 
-    m = gd.examples.plane_grid(9, 9, jitter=0.3, seed=4)
-    solver = gd.RegularizedSolver(m)
     rng = np.random.default_rng(0)
+    m = gd.examples.plane_grid(9, 9, jitter=0.3, seed=4)
+    m = gd.TriangleMesh(m.vertices, m.faces[rng.permutation(m.n_faces)])  # the step sorts them
+    solver = gd.RegularizedSolver(m)
+    assert np.any(solver._step_order != np.arange(m.n_faces))
     u = rng.random(m.n_vertices) * 3
     z0, y0 = rng.normal(size=2 * m.n_faces), rng.normal(size=2 * m.n_faces)
     rho, relax = 0.7, 1.7
@@ -66,23 +68,48 @@ def test_fused_step_matches_the_sparse_operators():
     hat = relax * gu + (1 - relax) * z0
     z_ref = _project(hat + y0 / rho)
     y_ref = y0 + rho * (hat - z_ref)
-    z, y = z0.copy(), y0.copy()
-    Dz, Dy, primal2, gradient2, z2 = _core.admm_gradient_step(
-        solver._faces, solver._hat_gradients, solver._face_weight, u, rho, relax, z, y)
+    o = solver._step_order  # the step's faces are sorted
+    z, y = z0.reshape(-1, 2)[o].reshape(-1), y0.reshape(-1, 2)[o].reshape(-1)
+    z_ref, y_ref = z_ref.reshape(-1, 2)[o].reshape(-1), y_ref.reshape(-1, 2)[o].reshape(-1)
+    Dz_old = solver._D @ z0
+    Dz, Dy = Dz_old.copy(), np.zeros(m.n_vertices)
+    primal2, gradient2, z2, change2, dy2 = solver._step(u, rho, relax, z, y, Dz, Dy)
     assert np.allclose(z, z_ref, atol=1e-13) and np.allclose(y, y_ref, atol=1e-13)
-    assert np.allclose(Dz, solver._D @ z_ref, atol=1e-12) and np.allclose(Dy, solver._D @ y_ref, atol=1e-12)
-    area = solver._area
+    area, b = solver._area.reshape(-1, 2)[o].reshape(-1), solver._vertex_area
+    gu = gu.reshape(-1, 2)[o].reshape(-1)
+    unsorted = np.empty_like(o)
+    unsorted[o] = np.arange(len(o))
+    for got, ref in ((Dz, z_ref), (Dy, y_ref)):
+        assert np.allclose(got, solver._D @ ref.reshape(-1, 2)[unsorted].reshape(-1), atol=1e-12)
     assert np.isclose(primal2, area @ (gu - z_ref) ** 2) and np.isclose(gradient2, area @ gu ** 2)
     assert np.isclose(z2, area @ z_ref ** 2)
+    assert np.isclose(change2, np.sum((Dz - Dz_old) ** 2 / b)) and np.isclose(dy2, np.sum(Dy ** 2 / b))
     assert np.all(np.hypot(*z.reshape(-1, 2).T) <= 1 + 1e-15)
-    bad = solver._faces.copy()
+    faces = np.ascontiguousarray(m.faces, dtype=np.int64)
+    grads, fw, vw = np.zeros((m.n_faces, 3, 2)), np.ones(m.n_faces), np.ones(m.n_vertices)
+    bad = faces.copy()
     bad[3, 1] = m.n_vertices
     with pytest.raises(ValueError, match="out of range"):
-        _core.admm_gradient_step(bad, solver._hat_gradients, solver._face_weight, u, rho, relax, z, y)
-    with pytest.raises(ValueError, match="rho"):
-        _core.admm_gradient_step(solver._faces, solver._hat_gradients, solver._face_weight, u, 0.0, relax, z, y)
+        _core.AdmmGradientStep(bad, grads, fw, vw)
+    with pytest.raises(ValueError, match="not positive"):
+        _core.AdmmGradientStep(faces, grads, fw, np.zeros(m.n_vertices))
     with pytest.raises(ValueError, match="disagree"):
-        _core.admm_gradient_step(solver._faces, solver._hat_gradients, solver._face_weight, u, rho, relax, z[:-2], y)
+        _core.AdmmGradientStep(faces, grads[1:], fw, vw)
+    step = _core.AdmmGradientStep(faces, grads, fw, vw)
+    with pytest.raises(ValueError, match="rho"):
+        step(u, 0.0, relax, z, y, Dz, Dy)
+    with pytest.raises(ValueError, match="disagree"):
+        step(u, rho, relax, z[:-2].copy(), y, Dz, Dy)
+    with pytest.raises(ValueError, match="different"):
+        step(u, rho, relax, z, z, Dz, Dy)
+
+
+def test_face_order_does_not_change_the_result():
+    m = gd.examples.icosphere(3)
+    shuffled = gd.TriangleMesh(m.vertices, m.faces[np.random.default_rng(1).permutation(m.n_faces)])
+    a = gd.RegularizedSolver(m, alpha=0.05, laplacian="cotan").distance(5)
+    b = gd.RegularizedSolver(shuffled, alpha=0.05, laplacian="cotan").distance(5)
+    assert np.abs(a - b).max() < 1e-6 * a.max()  # rounding only (a wrong face order is off by O(1))
 
 
 def test_default_tolerances_stop_near_the_minimiser():

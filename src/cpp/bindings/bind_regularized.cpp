@@ -5,7 +5,6 @@
 
 #include <stdexcept>
 #include <tuple>
-#include <vector>
 
 #include "numpy_util.h"
 #include "regularized_step.h"
@@ -16,30 +15,44 @@ template <int D>
 using Array = geodesia::bindings::Array<double, D>;
 using Faces = nb::ndarray<const std::int64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Mutable = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using geodesia::AdmmGradientStep;
 
 void bind_regularized(nb::module_& m) {
-  m.def(
-      "admm_gradient_step",
-      [](Faces faces, Array<3> gradient, Array<1> face_weight, Array<1> u, double rho, double relax, Mutable z,
-         Mutable y) {
-        const std::size_t nf = faces.shape(0), n = u.shape(0);
-        if (faces.shape(1) != 3 || gradient.shape(0) != nf || gradient.shape(1) != 3 || gradient.shape(2) != 2 ||
-            face_weight.shape(0) != nf || z.shape(0) != 2 * nf || y.shape(0) != 2 * nf)
-          throw std::invalid_argument("faces (F,3), gradient (F,3,2), face_weight (F,), z and y (2F,) disagree");
-        if (z.data() == y.data()) throw std::invalid_argument("z and y must be different arrays");
-        std::vector<double> div_z(n), div_y(n);
-        geodesia::AdmmStepNorms norms;
-        {
-          nb::gil_scoped_release release;
-          norms = geodesia::admm_gradient_step(faces.data(), static_cast<std::int64_t>(nf), gradient.data(),
-                                               face_weight.data(), u.data(), static_cast<std::int64_t>(n), rho,
-                                               relax, z.data(), y.data(), div_z.data(), div_y.data());
-        }
-        return std::make_tuple(geodesia::bindings::to_numpy(std::move(div_z)),
-                               geodesia::bindings::to_numpy(std::move(div_y)), norms.primal, norms.gradient,
-                               norms.z);
-      },
-      nb::arg("faces"), nb::arg("gradient"), nb::arg("face_weight"), nb::arg("u"), nb::arg("rho"),
-      nb::arg("relax"), nb::arg("z"), nb::arg("y"),
-      "One fused ADMM z/y step in place; returns (div z, div y, |grad u - z|^2, |grad u|^2, |z|^2), area-weighted.");
+  nb::class_<AdmmGradientStep>(m, "AdmmGradientStep",
+                               "The per-face half of one regularised-distance ADMM iteration, fused.")
+      .def(
+          "__init__",
+          [](AdmmGradientStep* self, Faces faces, Array<3> gradient, Array<1> face_weight, Array<1> vertex_weight) {
+            const std::size_t nf = faces.shape(0);
+            if (faces.shape(1) != 3 || gradient.shape(0) != nf || gradient.shape(1) != 3 || gradient.shape(2) != 2 ||
+                face_weight.shape(0) != nf)
+              throw std::invalid_argument("faces (F,3), gradient (F,3,2) and face_weight (F,) disagree");
+            new (self) AdmmGradientStep(faces.data(), static_cast<std::int64_t>(nf), gradient.data(),
+                                        face_weight.data(), vertex_weight.data(),
+                                        static_cast<std::int64_t>(vertex_weight.shape(0)));
+          },
+          nb::arg("faces"), nb::arg("gradient"), nb::arg("face_weight"), nb::arg("vertex_weight"))
+      .def(
+          "__call__",
+          [](const AdmmGradientStep& self, Array<1> u, double rho, double relax, Mutable z, Mutable y,
+             Mutable div_z, Mutable div_y) {
+            const std::size_t nf = static_cast<std::size_t>(self.n_faces());
+            const std::size_t n = static_cast<std::size_t>(self.n_vertices());
+            if (u.shape(0) != n || div_z.shape(0) != n || div_y.shape(0) != n || z.shape(0) != 2 * nf ||
+                y.shape(0) != 2 * nf)
+              throw std::invalid_argument("u, div_z, div_y (n,) and z, y (2F,) disagree with the mesh");
+            if (z.data() == y.data() || div_z.data() == div_y.data() || u.data() == div_z.data() ||
+                u.data() == div_y.data())
+              throw std::invalid_argument("u, z, y, div_z and div_y must be different arrays");
+            geodesia::AdmmStepNorms r;
+            {
+              nb::gil_scoped_release release;
+              r = self.step(u.data(), rho, relax, z.data(), y.data(), div_z.data(), div_y.data());
+            }
+            return std::make_tuple(r.primal, r.gradient, r.z, r.div_z_change, r.div_y);
+          },
+          nb::arg("u"), nb::arg("rho"), nb::arg("relax"), nb::arg("z"), nb::arg("y"), nb::arg("div_z"),
+          nb::arg("div_y"),
+          "One step in place on z, y, div_z, div_y; returns the squared norms (primal, |grad u|, |z|, "
+          "div z change, div y).");
 }

@@ -2,29 +2,48 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "require.h"
 
 namespace geodesia {
 
-AdmmStepNorms admm_gradient_step(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
-                                 const double* face_weight, const double* u, std::int64_t n, double rho,
-                                 double relax, double* z, double* y, double* div_z, double* div_y) {
-  GEODESIA_REQUIRE(n_faces >= 0 && n >= 0, "invalid sizes");
-  GEODESIA_REQUIRE(std::isfinite(rho) && rho > 0 && std::isfinite(relax), "rho must be > 0, relax finite");
-  for (std::int64_t j = 0; j < 3 * n_faces; ++j)
+AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
+                                   const double* face_weight, const double* vertex_weight, std::int64_t n) {
+  GEODESIA_REQUIRE(n_faces >= 0 && n >= 0 && n <= std::numeric_limits<std::int32_t>::max(), "invalid sizes");
+  faces_.resize(3 * n_faces);
+  for (std::int64_t j = 0; j < 3 * n_faces; ++j) {
     GEODESIA_REQUIRE(faces[j] >= 0 && faces[j] < n, "face corner " << j << " = " << faces[j] << " is out of range");
-  std::fill(div_z, div_z + n, 0.0);
+    faces_[j] = static_cast<std::int32_t>(faces[j]);
+  }
+  gradient_.resize(4 * n_faces);
+  for (std::int64_t f = 0; f < n_faces; ++f)
+    for (int c = 0; c < 4; ++c) gradient_[4 * f + c] = gradient[6 * f + c];  // corners 0 and 1
+  weight_.assign(face_weight, face_weight + n_faces);
+  inv_vertex_weight_.resize(n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    GEODESIA_REQUIRE(vertex_weight[i] > 0 && std::isfinite(vertex_weight[i]),
+                     "vertex weight " << i << " = " << vertex_weight[i] << " is not positive");
+    inv_vertex_weight_[i] = 1.0 / vertex_weight[i];
+  }
+}
+
+AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, double* z, double* y,
+                                     double* div_z, double* div_y) const {
+  GEODESIA_REQUIRE(std::isfinite(rho) && rho > 0 && std::isfinite(relax), "rho must be > 0, relax finite");
+  const std::int64_t nf = n_faces(), n = n_vertices();
+  std::vector<double> new_div_z(n, 0.0);
   std::fill(div_y, div_y + n, 0.0);
   AdmmStepNorms norms;
   const double inv_rho = 1.0 / rho;
-  // Memory-bound (about 140 bytes per face read or written): one pass is the point.
-  for (std::int64_t f = 0; f < n_faces; ++f) {
-    const std::int64_t* v = faces + 3 * f;
-    const double* g = gradient + 6 * f;
+  // Memory-bound (about 100 bytes per face read or written): one pass is the point.
+  for (std::int64_t f = 0; f < nf; ++f) {
+    const std::int32_t* v = faces_.data() + 3 * f;
+    const double* g = gradient_.data() + 4 * f;
+    const double g2x = -(g[0] + g[2]), g2y = -(g[1] + g[3]);
     const double u0 = u[v[0]], u1 = u[v[1]], u2 = u[v[2]];
-    const double gx = g[0] * u0 + g[2] * u1 + g[4] * u2;
-    const double gy = g[1] * u0 + g[3] * u1 + g[5] * u2;
+    const double gx = g[0] * u0 + g[2] * u1 + g2x * u2;
+    const double gy = g[1] * u0 + g[3] * u1 + g2y * u2;
     double* zf = z + 2 * f;
     double* yf = y + 2 * f;
     const double hx = relax * gx + (1 - relax) * zf[0];
@@ -37,15 +56,23 @@ AdmmStepNorms admm_gradient_step(const std::int64_t* faces, std::int64_t n_faces
     zf[1] = py;
     yf[0] += rho * (hx - px);
     yf[1] += rho * (hy - py);
-    const double w = face_weight[f];
+    const double w = weight_[f];
     norms.primal += w * ((gx - px) * (gx - px) + (gy - py) * (gy - py));
     norms.gradient += w * (gx * gx + gy * gy);
     norms.z += w * (px * px + py * py);
     const double wzx = w * px, wzy = w * py, wyx = w * yf[0], wyy = w * yf[1];
-    for (int i = 0; i < 3; ++i) {
-      div_z[v[i]] += g[2 * i] * wzx + g[2 * i + 1] * wzy;
-      div_y[v[i]] += g[2 * i] * wyx + g[2 * i + 1] * wyy;
-    }
+    new_div_z[v[0]] += g[0] * wzx + g[1] * wzy;
+    div_y[v[0]] += g[0] * wyx + g[1] * wyy;
+    new_div_z[v[1]] += g[2] * wzx + g[3] * wzy;
+    div_y[v[1]] += g[2] * wyx + g[3] * wyy;
+    new_div_z[v[2]] += g2x * wzx + g2y * wzy;
+    div_y[v[2]] += g2x * wyx + g2y * wyy;
+  }
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double change = new_div_z[i] - div_z[i];
+    norms.div_z_change += change * change * inv_vertex_weight_[i];
+    norms.div_y += div_y[i] * div_y[i] * inv_vertex_weight_[i];
+    div_z[i] = new_div_z[i];
   }
   return norms;
 }

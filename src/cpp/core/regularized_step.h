@@ -1,23 +1,41 @@
 // The per-face half of one ADMM iteration of the regularised geodesic distance (Edelstein et al.
-// 2023, Algorithm 1), fused so that the gradient, the unit-disc projection, the dual update and
-// both divergences take one pass over the faces instead of a dozen numpy passes.
+// 2023, Algorithm 1), fused so that the gradient, the unit-disc projection, the dual update, both
+// divergences and the residual norms take one pass over the faces instead of a dozen numpy passes.
 #pragma once
 #include <cstdint>
+#include <vector>
 
 namespace geodesia {
 
-// Area-weighted squared norms of one step, Σ_f w_f |·|²: of ∇u − z (the primal residual), of
-// ∇u and of the new z (the relative tolerance's scale).
+// Squared norms of one step: area-weighted over faces, Σ_f w_f |·|², of ∇u − z (the primal
+// residual), ∇u and the new z; and over vertices, Σ_i |·|²/b_i, of the change of Gᵀ A z (the dual
+// residual / ρ) and of Gᵀ A y (the dual tolerance's scale).
 struct AdmmStepNorms {
-  double primal = 0, gradient = 0, z = 0;
+  double primal = 0, gradient = 0, z = 0, div_z_change = 0, div_y = 0;
 };
 
-// faces: (F, 3) vertex indices into [0, n); gradient: (F, 3, 2) hat-function gradients in each
-// face's 2D frame; face_weight: (F,) area × cover weight; u: (n,). Per face, with g = ∇u:
-//   ĝ = relax·g + (1 − relax)·z_f,   z_f ← ĝ + y_f/ρ projected onto the unit disc,   y_f ← y_f + ρ(ĝ − z_f);
-// z and y (2F,) are updated in place; div_z, div_y (n,) receive Gᵀ A z and Gᵀ A y of the new values.
-AdmmStepNorms admm_gradient_step(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
-                                 const double* face_weight, const double* u, std::int64_t n, double rho,
-                                 double relax, double* z, double* y, double* div_z, double* div_y);
+class AdmmGradientStep {
+ public:
+  // faces: (F, 3) vertex indices into [0, n); gradient: (F, 3, 2) hat-function gradients in each
+  // face's 2D frame; face_weight: (F,) area × cover weight; vertex_weight: (n,) b_i > 0.
+  // Validated and copied once (the per-iteration pass then reads less memory).
+  AdmmGradientStep(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
+                   const double* face_weight, const double* vertex_weight, std::int64_t n);
+
+  // Per face, with g = ∇u:  ĝ = relax·g + (1 − relax)·z_f,  z_f ← ĝ + y_f/ρ projected onto the
+  // unit disc,  y_f ← y_f + ρ(ĝ − z_f).  z, y (2F,) are updated in place; div_z (n,) holds Gᵀ A z
+  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y.
+  AdmmStepNorms step(const double* u, double rho, double relax, double* z, double* y, double* div_z,
+                     double* div_y) const;
+
+  std::int64_t n_faces() const { return static_cast<std::int64_t>(weight_.size()); }
+  std::int64_t n_vertices() const { return static_cast<std::int64_t>(inv_vertex_weight_.size()); }
+
+ private:
+  std::vector<std::int32_t> faces_;      // (F, 3)
+  std::vector<double> gradient_;         // (F, 2, 2): corners 0 and 1; corner 2's is −(∇φ₀ + ∇φ₁)
+  std::vector<double> weight_;           // (F,)
+  std::vector<double> inv_vertex_weight_;  // (n,)
+};
 
 }  // namespace geodesia

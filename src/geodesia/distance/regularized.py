@@ -10,7 +10,8 @@ a strictly convex problem whose minimiser is smooth for α > 0 and tends to the 
 as α → 0. Solved by ADMM (Algorithm 1 of the paper) with z = ∇u per face: the u-step is a
 back-substitution with one factorisation reused for every ρ and every query (the pinned sources
 enter through a small Schur complement), the z-step a projection onto the unit disc per face,
-the y-step a dual update; ρ adapts by residual balancing, with over-relaxation.
+the y-step a dual update (z, y and the residuals in one fused C++ pass); ρ adapts by residual
+balancing relative to the tolerances, with over-relaxation.
 """
 
 from __future__ import annotations
@@ -87,15 +88,21 @@ class RegularizedSolver:
         self._active, self._index, faces = operators.referenced_numbering(mesh, tri.faces)
         n = len(self._active)
         self._G = operators.gradient(faces, tri.lengths, n)                  # (2F, n) per-face frames
-        # The ADMM z/y step runs fused in C++ on these per-face arrays (the same frames as G).
-        self._faces = np.ascontiguousarray(faces, dtype=np.int64)
-        self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
-        self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
-        self._area = np.repeat(self._face_weight, 2)  # per gradient row
+        face_weight = tri.weight * operators.face_areas(tri.lengths)
+        self._area = np.repeat(face_weight, 2)  # per gradient row
         self._D = operators.divergence(faces, tri.lengths, n, tri.weight)    # Gᵀ A
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
         M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
         self._vertex_area = M.diagonal()
+        # The ADMM z/y step runs fused in C++ (the same per-face frames as G), on the faces sorted
+        # by their lowest vertex: the pass gathers and scatters by vertex, and memory is its cost
+        # (20 % faster on armadillo, and it evicts less of the factor the next solve reads).
+        self._step_order = np.argsort(faces.min(axis=1), kind="stable")
+        o = self._step_order
+        self._step = _core.AdmmGradientStep(np.ascontiguousarray(faces[o], dtype=np.int64),
+                                            np.ascontiguousarray(operators.hat_gradients(tri.lengths)[o]),
+                                            np.ascontiguousarray(face_weight[o]),
+                                            np.maximum(self._vertex_area, 1e-300))
         scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
         self._eps_M = 1e-10 * scale * M
         self._factor = factorize((L + self._eps_M).tocsc(), backend)
@@ -222,23 +229,20 @@ class RegularizedSolver:
         relax, mu, tau = 1.7, 10.0, 2.0
         u = self._heat_start(sources) if self.warm_start else np.zeros(n)
         z = _project(G @ u)
+        Dz, Dy = D @ z, np.zeros(n)  # D z and D y, updated in place by each step
+        z = np.ascontiguousarray(z.reshape(-1, 2)[self._step_order].reshape(-1))  # in the step's face order
         y = np.zeros_like(z)
         b = self._vertex_area  # ∫u as A_Vᵀu
-        inv_b = 1.0 / np.maximum(b, 1e-300)
-        Dz, Dy = D @ z, np.zeros(n)  # carried over: each iteration needs D z and D y once
         abs_pri = self.abs_tol * np.sqrt(self._total_area)
         abs_dual = self.abs_tol * np.sqrt(n)
         for it in range(1, self.max_iterations + 1):
             u = np.ascontiguousarray(solve(b - Dy + rho * Dz, rho))
-            # z ← P(ĝ + y/ρ), y ← y + ρ(ĝ − z) with ĝ = relax·∇u + (1 − relax)·z, in place, fused in C++.
-            Dz_new, Dy, primal2, gradient2, z2 = _core.admm_gradient_step(
-                self._faces, self._hat_gradients, self._face_weight, u, rho, relax, z, y)
-            # Residuals in the area-weighted norms of the problem.
-            r = np.sqrt(primal2)
-            s = rho * _weighted_norm(Dz_new - Dz, inv_b)
+            # z ← P(ĝ + y/ρ), y ← y + ρ(ĝ − z) with ĝ = relax·∇u + (1 − relax)·z, fused in C++;
+            # the residuals come back as squared norms in the problem's area weights.
+            primal2, gradient2, z2, change2, dy2 = self._step(u, rho, relax, z, y, Dz, Dy)
+            r, s = np.sqrt(primal2), rho * np.sqrt(change2)
             eps_pri = abs_pri + self.rel_tol * np.sqrt(max(gradient2, z2))
-            eps_dual = abs_dual + self.rel_tol * _weighted_norm(Dy, inv_b)
-            Dz = Dz_new
+            eps_dual = abs_dual + self.rel_tol * np.sqrt(dy2)
             if r <= eps_pri and s <= eps_dual:
                 break
             # Balance the residuals relative to their tolerances (Wohlberg 2017), not in absolute
@@ -345,11 +349,6 @@ def _cached_factor(cache: dict, key, matrix, backend: str):
     if key not in cache:
         cache[key] = factorize(matrix().tocsc(), backend)
     return cache[key]
-
-
-def _weighted_norm(x: np.ndarray, weight: np.ndarray) -> float:
-    """√(Σ wᵢ xᵢ²)."""
-    return float(np.sqrt(np.dot(weight, x * x)))
 
 
 def _project_columns(v: np.ndarray) -> np.ndarray:
