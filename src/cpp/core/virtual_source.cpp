@@ -25,6 +25,19 @@ struct FaceState {
 
 }  // namespace
 
+VirtualSourceMesh::Unfolded VirtualSourceMesh::unfold(double l, double lap, double lbp) {
+  Unfolded u;
+  u.px = (l * l + lap * lap - lbp * lbp) / (2 * l);
+  u.py = std::sqrt(std::max(lap * lap - u.px * u.px, 0.0));
+  const double cx = (l + u.px) / 3, cy = u.py / 3;
+  const double emax = std::max({l, lap, lbp}), emin = std::min({l, lap, lbp});
+  const int index = (emax > 5.14 * l) + 2 * (emax > 4.21 * emin) + 4 * (u.py < 0.504 * l);
+  const double lambda = kProbe[index];
+  u.bx = (1 - lambda) * u.px + lambda * cx;
+  u.by = (1 - lambda) * u.py + lambda * cy;
+  return u;
+}
+
 VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* edge_lengths, std::int64_t n_lengths)
     : mesh(m) {
   GEODESIA_REQUIRE(n_lengths == m.n_edges(), "expected " << m.n_edges() << " edge lengths, got " << n_lengths);
@@ -53,6 +66,16 @@ VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* ed
         if (v == face.vertex[i]) face.corner_a[i] = static_cast<std::int8_t>(j);
         else if (v != face.vertex[(i + 1) % 3]) face.apex[i] = static_cast<std::int8_t>(j);
       }
+    }
+  }
+  for (index_t f = 0; f < m.n_faces; ++f) {
+    Face& face = faces[f];
+    for (int i = 0; i < 3; ++i) {
+      face.across[i] = Unfolded{0, 0, 0, 0};
+      if (face.neighbor[i] < 0 || !(face.side[i] > 0)) continue;
+      const Face& g = faces[face.neighbor[i]];
+      const int ga = face.corner_a[i], gp = face.apex[i], gb = 3 - ga - gp;
+      face.across[i] = unfold(face.side[i], g.side_between(ga, gp), g.side_between(gb, gp));
     }
   }
 }
@@ -114,7 +137,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           if (m.edge_faces[k] != f) others.push_back(m.edge_faces[k]);
       }
       for (const index_t g : others) {
-        const VirtualSourceMesh::Face& gface = vm.faces[g];
+        const VirtualSourceMesh::Face& gface = vm.faces[g];  // read only across non-manifold edges
         int ga = -1, gb = -1, gp = -1;
         if (face.neighbor[i] >= 0) {
           ga = face.corner_a[i], gp = face.apex[i], gb = 3 - ga - gp;
@@ -125,11 +148,11 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           }
           if (ga < 0 || gb < 0 || gp < 0) continue;
         }
-        auto side_between = [&](int x, int y) { return (x + 1) % 3 == y ? gface.side[x] : gface.side[y]; };
-        const double lap = side_between(ga, gp), lbp = side_between(gb, gp);
         // Frame: A = (0, 0), B = (l, 0), P above the axis; the source S below it.
-        const double px = (l * l + lap * lap - lbp * lbp) / (2 * l);
-        const double py = std::sqrt(std::max(lap * lap - px * px, 0.0));
+        const VirtualSourceMesh::Unfolded across =
+            face.neighbor[i] >= 0 ? face.across[i]
+                                  : VirtualSourceMesh::unfold(l, gface.side_between(ga, gp), gface.side_between(gb, gp));
+        const double px = across.px, py = across.py;
         const double sx = (l * l + qa - qb) / (2 * l);
         const double sy = std::sqrt(std::max(qa - sx * sx, 0.0));  // S = (sx, -sy)
         const double cx = (l + px) / 3, cy = py / 3;
@@ -140,10 +163,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           const double via_b = std::sqrt((sx - l) * (sx - l) + sy * sy) + std::sqrt((cx - l) * (cx - l) + cy * cy);
           bend = via_a <= via_b ? 0 : 1;
         } else {
-          const double emax = std::max({l, lap, lbp}), emin = std::min({l, lap, lbp});
-          const int index = (emax > 5.14 * l) + 2 * (emax > 4.21 * emin) + 4 * (py < 0.504 * l);
-          const double lambda = kProbe[index];
-          const double bx = (1 - lambda) * px + lambda * cx, by = (1 - lambda) * py + lambda * cy;
+          const double bx = across.bx, by = across.by;
           const double xs = (by + sy) > 0 ? (sx * by + bx * sy) / (by + sy) : sx;
           if (xs < 0) bend = 0; else if (xs > l) bend = 1;
         }

@@ -32,13 +32,25 @@ class VirtualSourceMesh {
  public:
   VirtualSourceMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths);
 
+  // The neighbour across a side, unfolded into the side's frame: A = corner i at (0, 0), B =
+  // corner i + 1 at (l, 0), its apex P = (px, py) with py ≥ 0, and the probe point (bx, by)
+  // between P and its centroid that decides whether a path bends (the published λ per shape).
+  struct Unfolded {
+    double px, py, bx, by;
+  };
   struct Face {
     index_t vertex[3];
     double side[3];          // side i joins corner i and i + 1
     index_t neighbor[3];     // across side i: the other face; -1 boundary; -2 non-manifold
     std::int8_t apex[3];     // the neighbour's corner off side i
     std::int8_t corner_a[3]; // the neighbour's corner at vertex[i]
+    // Manifold sides only: kept here so that expanding a face never reads its neighbours'
+    // records (those loads were a third of the propagation time).
+    Unfolded across[3];
+    double side_between(int x, int y) const { return (x + 1) % 3 == y ? side[x] : side[y]; }
   };
+  // Unfold a triangle on a side of length l with sides lap (A–P) and lbp (B–P).
+  static Unfolded unfold(double l, double lap, double lbp);
   const MeshConnectivity& mesh;
   std::vector<Face> faces;
   double longest_edge = 0;
