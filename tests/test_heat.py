@@ -161,6 +161,78 @@ def test_every_installed_backend_agrees(backend):
     np.testing.assert_allclose(s.distance(0), ref, rtol=1e-7, atol=1e-9)
 
 
+def test_auto_backend_factorises_first():
+    m = gd.examples.plane_with_hole()
+    assert gd.HeatSolver(m).backend == gd.linalg.available_backends(gd.linalg.FACTOR_FIRST)[0]
+    assert gd.HeatSolver(m, backend="superlu").backend == "superlu"
+
+
+@pytest.mark.parametrize("backend", gd.linalg.available_backends())
+@pytest.mark.parametrize("boundary", ["average", "dirichlet", "neumann"])
+def test_every_backend_agrees_with_boundary(backend, boundary):
+    """A mesh with boundary: the Dirichlet heat system is the interior block of the Neumann one
+    (one factor for both on CVXOPT)."""
+    m = gd.examples.plane_with_hole()
+    ref = gd.HeatSolver(m, backend="superlu", boundary=boundary).distance_batch([0, 7])
+    s = gd.HeatSolver(m, backend=backend, boundary=boundary)
+    np.testing.assert_allclose(s.distance_batch([0, 7]), ref, rtol=1e-7, atol=1e-9)
+
+
+def _spd(n, dominant, seed=0):
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(seed)
+    if dominant:  # a path-graph Laplacian plus a mass: strictly diagonally dominant
+        lap = sp.diags([-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
+        return (lap + sp.diags(rng.random(n) + 0.1)).tocsc()
+    R = sp.random(n, n, density=0.05, random_state=seed)
+    return (R @ R.T + 0.05 * sp.eye(n)).tocsc()  # SPD, not diagonally dominant: supernodal
+
+
+@pytest.mark.parametrize("backend", gd.linalg.available_backends())
+@pytest.mark.parametrize("dominant", [True, False])
+@pytest.mark.parametrize("n_outer", [7, 400])  # 400: past the one-factor limit
+def test_nested_factor_solves_the_matrix_and_its_block(backend, dominant, n_outer):
+    import scipy.sparse as sp
+
+    n = 600
+    A = _spd(n, dominant)
+    rng = np.random.default_rng(1)
+    inner = np.sort(rng.permutation(n)[: n - n_outer])
+    f = gd.linalg.factorize_nested(A, inner, backend)
+    assert f.backend == backend
+    B = rng.normal(size=(n, 3))
+    x, y = f.solve_both(B)
+    np.testing.assert_allclose(A @ x, B, atol=1e-9)
+    block = A[inner][:, inner]
+    np.testing.assert_allclose(block @ y[inner], B[inner], atol=1e-9)
+    assert np.all(y[np.setdiff1d(np.arange(n), inner)] == 0)
+    x1, y1 = f.solve_both(B[:, 0])
+    assert x1.shape == (n,) and np.allclose(x1, x[:, 0]) and np.allclose(y1, y[:, 0])
+    np.testing.assert_allclose(f.solve_mean(B), 0.5 * (x + y), atol=1e-12)
+    assert f.solve_mean(B[:, 1]).shape == (n,)
+    with pytest.raises(gd.InputError, match="rows"):
+        f.solve_both(B[:-1])
+    if backend not in ("superlu", "pardiso"):  # LU backends factorise indefinite matrices too
+        with pytest.raises(gd.SolverError):
+            gd.linalg.factorize_nested(sp.diags([1.0, -1.0, 2.0, 3.0]).tocsc(), np.array([0, 1, 2]), backend)
+
+
+@pytest.mark.parametrize("boundary", ["average", "dirichlet", "neumann"])
+def test_underflow_far_from_the_source_is_reported(boundary):
+    """A long strip and a tiny t: the heat underflows to 0 beyond ~150 edges; every boundary
+    option notices (the average checks its own mean: 0 ≤ Dirichlet ≤ Neumann heat)."""
+    m = gd.examples.plane_grid(400, 3)
+    v = m.vertices.copy()
+    v[:, 1] *= (1 / 399) / 0.5  # square cells
+    strip = gd.TriangleMesh(v, m.faces)
+    with pytest.warns(gd.GeodesiaWarning, match="underflowed"):
+        gd.HeatSolver(strip, t_coef=0.1, boundary=boundary).distance(0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", gd.GeodesiaWarning)
+        gd.HeatSolver(strip, boundary=boundary).distance(0)  # the default t does not underflow
+
+
 def test_agrees_with_potpourri3d():
     pp3d = pytest.importorskip("potpourri3d")
     m = gd.examples.icosphere(4)

@@ -70,8 +70,11 @@ def test_default_chunks_keep_every_worker_busy(mesh, monkeypatch):
     sizes = []
     real = scale.distance_block
 
+    backends = []
+
     def spy(solver, rows, tgt, limit):
         sizes.append(len(rows))
+        backends.append(getattr(solver, "backend", None))
         return real(solver, rows, tgt, limit)
 
     monkeypatch.setattr(scale, "distance_block", spy)
@@ -80,5 +83,6 @@ def test_default_chunks_keep_every_worker_busy(mesh, monkeypatch):
     sizes.clear()
     gd.pairwise_distances(mesh, np.arange(20), method="heat", workers=2)
     assert sizes == [20]  # the heat method batches its right-hand sides: one chunk
+    assert backends[-1] == gd.linalg.available_backends()[0]  # the fastest batches, not FACTOR_FIRST
     with pytest.raises(gd.InputError, match="chunk"):
         gd.pairwise_distances(mesh, np.arange(20), chunk=0)

@@ -7,7 +7,8 @@ supernodal above, factorising 3–4× faster but solving 1.5–2× slower; the b
 build-once-query-few work; ``pip install geodesia[fast]``), ``pardiso``
 (pypardiso, MKL) and ``superlu`` (scipy, always there; COLAMD ordering, which is far faster than
 MMD_AT_PLUS_A on mesh matrices). Every `Factor` reports the backend it used. `factorize_many`
-factorises several matrices at once. (CVXOPT updates its factors in place, so two matrices of
+factorises several matrices at once; `factorize_nested` one matrix together with a principal
+block of it (one factor on CVXOPT, two elsewhere). (CVXOPT updates its factors in place, so two matrices of
 one pattern cannot share a symbolic analysis there.)
 """
 
@@ -22,16 +23,21 @@ import scipy.sparse as sp
 
 from .errors import InputError, SolverError
 
-__all__ = ["Factor", "factorize", "factorize_many", "available_backends", "BACKENDS"]
+__all__ = ["Factor", "NestedFactor", "factorize", "factorize_many", "factorize_nested", "available_backends",
+           "BACKENDS", "FACTOR_FIRST"]
 
 BACKENDS = ("cholmod", "cholespy", "cvxopt", "pardiso", "superlu")
+# "auto" for work that factorises once and solves a few times (the heat method's default):
+# CVXOPT factorises 2-4x faster than cholespy, which solves batches faster.
+FACTOR_FIRST = ("cholmod", "cvxopt", "cholespy", "pardiso", "superlu")
 _MODULES = {"pardiso": "pypardiso", "cholmod": "sksparse", "cvxopt": "cvxopt", "cholespy": "cholespy",
             "superlu": "scipy"}
 
 
-def available_backends() -> list[str]:
-    """The installed backends, in the order ``"auto"`` tries them."""
-    return [b for b in BACKENDS if importlib.util.find_spec(_MODULES[b]) is not None]
+def available_backends(order: tuple[str, ...] = BACKENDS) -> list[str]:
+    """The installed backends, in the order ``"auto"`` tries them (``order=FACTOR_FIRST``: the
+    order for few solves per factorisation)."""
+    return [b for b in order if importlib.util.find_spec(_MODULES[b]) is not None]
 
 
 class Factor:
@@ -126,13 +132,21 @@ def _strictly_diagonally_dominant(a: sp.spmatrix) -> bool:
     return bool(np.all(d > off))
 
 
-def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
+def _to_cvxopt(a: sp.spmatrix):
+    import cvxopt
+
+    coo = sp.tril(a).tocoo()
+    return cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(coo.data)), cvxopt.matrix(coo.row.astype(np.int64)),
+                           cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
+
+
+def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
+    """(CHOLMOD factor, simplicial?) of ``a``; ``order``: a fill-reducing permutation to use as
+    given (no postordering), else CHOLMOD's AMD."""
     import cvxopt
     from cvxopt import cholmod
 
-    coo = sp.tril(a).tocoo()
-    A = cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(coo.data)), cvxopt.matrix(coo.row.astype(np.int64)),
-                        cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
+    A = _to_cvxopt(a)
     # Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x
     # slower there) and its factorisation is still 2-3x faster; above, supernodal factorises twice
     # as fast as simplicial (measured on the shared meshes' heat matrices). CVXOPT's simplicial
@@ -140,9 +154,26 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     # diagonal dominance with a positive diagonal proves A positive definite (Gershgorin).
     simplicial = n < 30_000 and _strictly_diagonally_dominant(a)
     with _CVXOPT_LOCK:
-        cholmod.options["supernodal"] = 0 if simplicial else 2
-        F = cholmod.symbolic(A, uplo="L")
-        cholmod.numeric(A, F)  # supernodal: ArithmeticError when A is not positive definite
+        try:
+            cholmod.options["supernodal"] = 0 if simplicial else 2
+            if order is None:
+                F = cholmod.symbolic(A, uplo="L")
+            else:  # exactly this order: the user permutation only, not postordered
+                cholmod.options.update(nmethods=1, postorder=False)
+                F = cholmod.symbolic(A, p=cvxopt.matrix(np.asarray(order, dtype=np.int64)), uplo="L")
+            cholmod.numeric(A, F)  # supernodal: ArithmeticError when A is not positive definite
+        except ArithmeticError as exc:  # CVXOPT's message is the failing column alone
+            raise ArithmeticError(f"not positive definite: CHOLMOD stopped at column {exc}") from None
+        finally:
+            cholmod.options.clear()
+    return F, simplicial
+
+
+def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
+    import cvxopt
+    from cvxopt import cholmod
+
+    F, _ = _cvxopt_factor(a, n)
 
     def solve(b: np.ndarray) -> np.ndarray:
         B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
@@ -151,6 +182,101 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
         return np.array(B).reshape(b.shape)
 
     return Factor("cvxopt", n, solve)
+
+
+class NestedFactor:
+    """A factorised SPD matrix A and, with it, its principal block A[inner][:, inner]:
+    ``solve_both(b)`` returns (A⁻¹b, y) with y[inner] = A[inner][:, inner]⁻¹ b[inner] and 0
+    elsewhere (a Dirichlet problem beside its Neumann one); ``solve_mean(b)`` their mean, which
+    costs one solve on a shared factor."""
+
+    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray, bool], tuple[np.ndarray, ...]]):
+        self.backend = backend
+        self.n = n
+        self._solve = solve  # (b, mean) -> (x, y), or (mean,)
+
+    def solve_both(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self._checked(b, False, "solve_both")
+
+    def solve_mean(self, b: np.ndarray) -> np.ndarray:
+        return self._checked(b, True, "solve_mean")[0]
+
+    def _checked(self, b: np.ndarray, mean: bool, where: str) -> tuple[np.ndarray, ...]:
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        if b.shape[0] != self.n:
+            raise InputError(f"NestedFactor.{where}: right-hand side has {b.shape[0]} rows, the matrix {self.n}")
+        out = self._solve(b, mean)
+        if not all(np.all(np.isfinite(x)) for x in out):
+            raise SolverError(f"{self.backend} solve produced non-finite values (is the matrix positive definite?)")
+        return out
+
+
+# One shared factor puts the rest of the matrix last, where its Schur complement is dense: worth
+# it while that block is small (its factorisation costs about k³/3).
+_NESTED_MAX_OUTER = 300
+
+
+def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -> NestedFactor:
+    """Factorise ``a`` so that it also solves its principal block on ``inner`` (see `NestedFactor`).
+
+    On CVXOPT, one factorisation with ``inner`` ordered first (AMD within it): P A Pᵀ = L D Lᵀ has
+    the block's factor as its leading block, so the block's solve is the full forward solve, the
+    other unknowns zeroed, and the backward solve — both back-substitutions in one two-column
+    sweep. Elsewhere, or when more than a few hundred unknowns are left out, two factorisations.
+    """
+    backend = _backend_name(backend)
+    a = sp.csc_matrix(a, dtype=np.float64)
+    n = a.shape[0]
+    inner = np.asarray(inner, dtype=np.int64)
+    outer = np.setdiff1d(np.arange(n), inner)
+    block = a[inner][:, inner].tocsc()
+    if backend != "cvxopt" or len(outer) > _NESTED_MAX_OUTER or len(inner) == 0:
+        full, part = factorize_many([a, block], backend)
+
+        def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
+            x, y = full.solve(b), np.zeros_like(b)
+            y[inner] = part.solve(b[inner])
+            return (0.5 * (x + y),) if mean else (x, y)
+
+        return NestedFactor(full.backend, n, solve)
+    return _cvxopt_nested(a, n, block, inner, outer)
+
+
+def _cvxopt_nested(a, n, block, inner, outer) -> NestedFactor:
+    import cvxopt
+    from cvxopt import amd, cholmod
+
+    order = np.concatenate([inner[np.asarray(amd.order(_to_cvxopt(block))).ravel()], outer])
+    try:
+        F, simplicial = _cvxopt_factor(a, n, order)
+    except (RuntimeError, ValueError, ArithmeticError) as exc:
+        raise SolverError(f"factorize_nested: cvxopt failed ({exc})") from None
+    k_inner = len(inner)
+
+    def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
+        cols = b.reshape(n, -1)
+        k = cols.shape[1]
+        B = cvxopt.matrix(np.asfortranarray(cols))
+        with _CVXOPT_LOCK:
+            cholmod.solve(F, B, sys=7)  # P b
+            cholmod.solve(F, B, sys=4)  # L⁻¹ P b: its leading rows are the block's forward solve
+            y = np.array(B)
+            if mean:  # the backward solve is linear: halve the rows only A's solution sees
+                y[k_inner:] *= 0.5
+            else:
+                y = np.concatenate([y, y], axis=1)
+                y[k_inner:, k:] = 0.0  # the block's unknowns only
+            Y = cvxopt.matrix(np.asfortranarray(y))
+            if simplicial:
+                cholmod.solve(F, Y, sys=6)  # D⁻¹ (LDLᵀ; the supernodal factor is LLᵀ)
+            cholmod.solve(F, Y, sys=5)  # L⁻ᵀ
+            cholmod.solve(F, Y, sys=8)  # Pᵀ
+        out = np.array(Y)
+        if mean:
+            return (out.reshape(b.shape),)
+        return out[:, :k].reshape(b.shape), out[:, k:].reshape(b.shape)
+
+    return NestedFactor("cvxopt", n, solve)
 
 
 def _cholmod(a: sp.csc_matrix, n: int) -> Factor:

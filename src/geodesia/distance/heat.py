@@ -18,7 +18,7 @@ import scipy.sparse as sp
 
 from .. import _core, operators
 from ..errors import GeodesiaWarning, InputError
-from ..linalg import factorize_many
+from ..linalg import FACTOR_FIRST, available_backends, factorize, factorize_many, factorize_nested
 from ..mesh import TriangleMesh
 from ..points import PointSet, as_points
 from ..results import Path
@@ -50,6 +50,9 @@ class HeatSolver:
         triangles (faster set-up, inaccurate on badly shaped meshes).
     backend : str
         Sparse factorisation backend (see `geodesia.linalg`); ``solver.backend`` says which ran.
+        ``"auto"`` tries them in `linalg.FACTOR_FIRST` order (CVXOPT before cholespy: it factorises
+        2-4x faster and, on a mesh with boundary, one factor serves the Neumann and the Dirichlet
+        heat); for large batches ``backend="cholespy"`` solves faster (`pairwise_distances` uses it).
     refine : int
         Solve on the mesh subdivided ``refine`` times (1-to-4 midpoint splits, same surface) and
         report the values at the original vertices. The heat method is exact only in the limit;
@@ -123,14 +126,16 @@ class HeatSolver:
         # The Neumann Poisson problem fixes φ up to a constant per component: a tiny mass shift
         # makes it definite without moving the solution measurably (the constant is removed later).
         scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
-        matrices = {"heat": heat, "poisson": (L + 1e-10 * scale * M).tocsc()}
-        if self.boundary != "neumann":
-            matrices["dirichlet"] = heat[self._interior][:, self._interior]
-        # Backends that release the GIL (SuperLU, CHOLMOD, PARDISO) factorise concurrently.
-        factors = dict(zip(matrices, factorize_many(list(matrices.values()), backend)))
-        self._heat_neumann, self._poisson = factors["heat"], factors["poisson"]
-        self._heat_dirichlet = factors.get("dirichlet")
-        self.backend = self._heat_neumann.backend
+        poisson = (L + 1e-10 * scale * M).tocsc()
+        if backend == "auto":  # build once, query a few times; pairwise batches ask for cholespy
+            backend = available_backends(FACTOR_FIRST)[0]
+        if self.boundary == "neumann":
+            # Backends that release the GIL (SuperLU, CHOLMOD, PARDISO) factorise concurrently.
+            self._heat, self._poisson = factorize_many([heat, poisson], backend)
+        else:  # the Dirichlet heat matrix is the interior block of the Neumann one
+            self._heat = factorize_nested(heat, self._interior, backend)
+            self._poisson = factorize(poisson, backend)
+        self.backend = self._heat.backend
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._n_components = mesh.n_components
 
@@ -152,8 +157,8 @@ class HeatSolver:
             raise InputError(f"{where}: the list of sources is empty")
         queries = [self._query(s, where) for s in list_of_sources]
         u0 = np.stack([q[0] for q in queries], axis=1)  # (n_active, k)
-        u, u_neumann = self._integrate_heat(u0)
-        self._warn_on_underflow(u_neumann, [q[1] for q in queries])
+        u, u_positive = self._integrate_heat(u0)
+        self._warn_on_underflow(u_positive, [q[1] for q in queries])
         div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
                                                    np.ascontiguousarray(u))
         phi = self._poisson.solve(div)
@@ -209,16 +214,22 @@ class HeatSolver:
         return PointSet(vertex, face, bary)
 
     def _integrate_heat(self, u0: np.ndarray) -> np.ndarray:
-        """(heat with the chosen boundary condition, Neumann heat)."""
-        u = self._heat_neumann.solve(u0)
+        """(heat with the chosen boundary condition, a heat positive wherever it did not underflow).
+
+        The average's second part is the average itself: 0 ≤ Dirichlet ≤ Neumann heat (maximum
+        principle), so their mean vanishes exactly where the Neumann heat does."""
         if self.boundary == "neumann":
+            u = self._heat.solve(u0)
             return u, u
-        ud = np.zeros_like(u0)
-        ud[self._interior] = self._heat_dirichlet.solve(u0[self._interior])
-        return (ud if self.boundary == "dirichlet" else 0.5 * (u + ud)), u
+        if self.boundary == "average":
+            u = self._heat.solve_mean(u0)
+            return u, u
+        u, ud = self._heat.solve_both(u0)
+        return ud, u
 
     def _warn_on_underflow(self, u_neumann: np.ndarray, picks_per_query) -> None:
-        """Neumann heat is positive on every vertex of a source's component unless it underflowed."""
+        """Neumann heat (or its mean with the Dirichlet one) is positive on every vertex of a
+        source's component unless it underflowed."""
         lost = 0
         for k, picks in enumerate(picks_per_query):
             lit = np.zeros(self._n_components, dtype=bool)
