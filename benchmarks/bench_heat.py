@@ -108,7 +108,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--batch", type=int, default=100)
     parser.add_argument("--smoke", action="store_true")
-    parser.add_argument("--backend", default="auto", help="our factorisation backend (default: the first installed)")
+    parser.add_argument("--backend", default="auto", help="our factorisation backend (default: HeatSolver's auto)")
     args = parser.parse_args()
     print(machine(), "| backends:", ", ".join(gd.linalg.available_backends()), "| ours:", args.backend)
     if args.smoke:

@@ -14,6 +14,7 @@ one pattern cannot share a symbolic analysis there.)
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import threading
 from typing import Callable
@@ -37,7 +38,12 @@ _MODULES = {"pardiso": "pypardiso", "cholmod": "sksparse", "cvxopt": "cvxopt", "
 def available_backends(order: tuple[str, ...] = BACKENDS) -> list[str]:
     """The installed backends, in the order ``"auto"`` tries them (``order=FACTOR_FIRST``: the
     order for few solves per factorisation)."""
-    return [b for b in order if importlib.util.find_spec(_MODULES[b]) is not None]
+    return [b for b in order if _installed(_MODULES[b])]
+
+
+@functools.lru_cache(maxsize=None)
+def _installed(module: str) -> bool:  # find_spec stats the file system: once per process
+    return importlib.util.find_spec(module) is not None
 
 
 class Factor:
