@@ -88,8 +88,11 @@ def _check(faces: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def face_areas(lengths: np.ndarray) -> np.ndarray:
     """(F,) areas by Kahan's numerically stable Heron formula (0 for violated triangle inequality)."""
-    s = np.sort(np.asarray(lengths, dtype=np.float64), axis=1)
-    c, b, a = s[:, 0], s[:, 1], s[:, 2]  # a ≥ b ≥ c
+    lengths = np.asarray(lengths, dtype=np.float64)
+    l0, l1, l2 = lengths[:, 0], lengths[:, 1], lengths[:, 2]
+    low, high = np.minimum(l0, l1), np.maximum(l0, l1)  # a sorting network: twice np.sort's speed
+    c, mid = np.minimum(low, l2), np.maximum(low, l2)
+    b, a = np.minimum(high, mid), np.maximum(high, mid)  # a ≥ b ≥ c
     prod = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c))
     return 0.25 * np.sqrt(np.maximum(prod, 0.0))
 
@@ -112,16 +115,15 @@ def cotan_laplacian(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, wei
     """(n, n) PSD cotan Laplacian: L_ij = −½(cot α_ij + cot β_ij), rows summing to 0."""
     faces, lengths = _check(faces, lengths)
     cot = cotangents(lengths)
-    rows, cols, vals = [], [], []
-    for i in range(3):
-        # side (i, i+1) faces corner i+2
-        a, b = faces[:, i], faces[:, (i + 1) % 3]
-        w = 0.5 * weight * cot[:, (i + 2) % 3]
-        rows += [a, b, a, b]
-        cols += [b, a, a, b]
-        vals += [-w, -w, w, w]
+    # Side (i, i+1) faces corner i+2. One triangle of entries, then the transpose and the
+    # diagonal (minus the row sums): half the triplets to sort of assembling all four per side.
+    a = faces[:, [0, 1, 2]].ravel(order="F")
+    b = faces[:, [1, 2, 0]].ravel(order="F")
+    w = 0.5 * weight * cot[:, [2, 0, 1]].ravel(order="F")
     n = int(n_vertices)
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    half = sp.csr_matrix((-w, (np.minimum(a, b), np.maximum(a, b))), shape=(n, n))
+    off = half + half.T
+    return (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
 
 
 def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: str = "lumped",
