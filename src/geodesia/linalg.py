@@ -234,7 +234,9 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
     a = sp.csc_matrix(a, dtype=np.float64)
     n = a.shape[0]
     inner = np.asarray(inner, dtype=np.int64)
-    outer = np.setdiff1d(np.arange(n), inner)
+    left_out = np.ones(n, dtype=bool)
+    left_out[inner] = False
+    outer = np.flatnonzero(left_out)
     block = a[inner][:, inner].tocsc()
     if backend != "cvxopt" or len(outer) > _NESTED_MAX_OUTER or len(inner) == 0:
         full, part = factorize_many([a, block], backend)
