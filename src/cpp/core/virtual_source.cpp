@@ -6,6 +6,12 @@
 #include "indexed_heap.h"
 #include "require.h"
 
+#if defined(__GNUC__)
+#define GEODESIA_INLINE __attribute__((always_inline))
+#else
+#define GEODESIA_INLINE
+#endif
+
 namespace geodesia {
 namespace {
 
@@ -113,7 +119,6 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   // whose centroid is up to one edge length farther.
   const double stop = options.max_distance + vm.longest_edge;
   VirtualSourceResult r;
-  std::vector<index_t> others;  // faces across a non-manifold edge
   while (!heap.empty()) {
     const index_t f = heap.pop().second;
 #if defined(__GNUC__)
@@ -127,34 +132,12 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
       const double l = face.side[i];
       const double qa = from.q[i], qb = from.q[(i + 1) % 3];
       if (!(l > 0) || qa < 0 || qb < 0 || face.neighbor[i] == -1) continue;
-      const index_t va = face.vertex[i], vb = face.vertex[(i + 1) % 3];
-      others.clear();
-      if (face.neighbor[i] >= 0) {
-        others.push_back(face.neighbor[i]);
-      } else {
-        const index_t e = m.face_edges[3 * f + i];
-        for (index_t k = m.edge_face_offsets[e]; k < m.edge_face_offsets[e + 1]; ++k)
-          if (m.edge_faces[k] != f) others.push_back(m.edge_faces[k]);
-      }
-      for (const index_t g : others) {
-        const VirtualSourceMesh::Face& gface = vm.faces[g];  // read only across non-manifold edges
-        int ga = -1, gb = -1, gp = -1;
-        if (face.neighbor[i] >= 0) {
-          ga = face.corner_a[i], gp = face.apex[i], gb = 3 - ga - gp;
-        } else {
-          for (int j = 0; j < 3; ++j) {
-            const index_t v = gface.vertex[j];
-            if (v == va) ga = j; else if (v == vb) gb = j; else gp = j;
-          }
-          if (ga < 0 || gb < 0 || gp < 0) continue;
-        }
-        // Frame: A = (0, 0), B = (l, 0), P above the axis; the source S below it.
-        const VirtualSourceMesh::Unfolded across =
-            face.neighbor[i] >= 0 ? face.across[i]
-                                  : VirtualSourceMesh::unfold(l, gface.side_between(ga, gp), gface.side_between(gb, gp));
+      // The source in the side's frame: A = (0, 0), B = (l, 0), S = (sx, -sy) below the axis.
+      const double sx = (l * l + qa - qb) / (2 * l);
+      const double sy = std::sqrt(std::max(qa - sx * sx, 0.0));
+      // Relax neighbour g (its corners ga, gb on the side, gp the apex), unfolded as `across`.
+      auto relax = [&](index_t g, int ga, int gb, int gp, const VirtualSourceMesh::Unfolded& across) GEODESIA_INLINE {
         const double px = across.px, py = across.py;
-        const double sx = (l * l + qa - qb) / (2 * l);
-        const double sy = std::sqrt(std::max(qa - sx * sx, 0.0));  // S = (sx, -sy)
         const double cx = (l + px) / 3, cy = py / 3;
         // Does the straight line from S stay visible through A–B, or bend at A or B?
         int bend = -1;  // -1 keep, 0 at A, 1 at B
@@ -175,7 +158,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           next.q[gb] = qb;
           next.q[gp] = (px - sx) * (px - sx) + (py + sy) * (py + sy);
           next.delta = from.sigma + std::sqrt((cx - sx) * (cx - sx) + (cy + sy) * (cy + sy));
-          if (!(next.delta < state[g].delta)) continue;
+          if (!(next.delta < state[g].delta)) return;
           // G's other sides: is S strictly beyond the line A–P or B–P (away from G)?
           auto beyond = [&](double x0, double y0, double x1, double y1, double ox, double oy) {
             const double cs = (x1 - x0) * (-sy - y0) - (y1 - y0) * (sx - x0);  // S relative to the line
@@ -195,10 +178,30 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           next.q[bend == 0 ? gb : ga] = l * l;
           next.q[gp] = (px - kx) * (px - kx) + py * py;
           next.delta = next.sigma + std::sqrt((cx - kx) * (cx - kx) + cy * cy);
-          if (!(next.delta < state[g].delta)) continue;
+          if (!(next.delta < state[g].delta)) return;
         }
         state[g] = next;
         heap.push_or_decrease(g, next.delta);  // a face may improve again after expansion
+      };
+      if (face.neighbor[i] >= 0) {
+        const int ga = face.corner_a[i], gp = face.apex[i];
+        relax(face.neighbor[i], ga, 3 - ga - gp, gp, face.across[i]);
+        continue;
+      }
+      // A non-manifold side: every other face on the edge, unfolded here.
+      const index_t va = face.vertex[i], vb = face.vertex[(i + 1) % 3];
+      const index_t e = m.face_edges[3 * f + i];
+      for (index_t k = m.edge_face_offsets[e]; k < m.edge_face_offsets[e + 1]; ++k) {
+        const index_t g = m.edge_faces[k];
+        if (g == f) continue;
+        const VirtualSourceMesh::Face& gface = vm.faces[g];
+        int ga = -1, gb = -1, gp = -1;
+        for (int j = 0; j < 3; ++j) {
+          const index_t v = gface.vertex[j];
+          if (v == va) ga = j; else if (v == vb) gb = j; else gp = j;
+        }
+        if (ga < 0 || gb < 0 || gp < 0) continue;
+        relax(g, ga, gb, gp, VirtualSourceMesh::unfold(l, gface.side_between(ga, gp), gface.side_between(gb, gp)));
       }
     }
   }
