@@ -147,20 +147,40 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
   }
   auto stencil = [&](std::int64_t i) { return o.constant_metric ? 0 : i; };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
-  // Grid coordinates of node i, and the node at c + sign · e (or -1 outside the grid).
-  auto coords = [&](std::int64_t i, std::int64_t* c) {
-    for (int a = 0; a < dim; ++a) c[a] = i / stride[a], i %= stride[a];
-  };
-  auto offset_node = [&](std::int64_t i, const std::int64_t* c, const std::int8_t* e, int sign) -> std::int64_t {
-    std::int64_t j = i;
-    for (int a = 0; a < dim; ++a) {
-      const std::int64_t ca = c[a] + sign * e[a];
-      if (ca < 0 || ca >= o.shape[a]) return -1;
-      j += sign * e[a] * stride[a];
-    }
-    return j;
-  };
   auto term = [&](std::int64_t at, int k) { return &offs[3 * (K * stencil(at) + k)]; };
+  auto bit = [](int k, int sign) { return 2 * k + (sign > 0); };  // per (term, sign)
+  // Each stencil term as a linear index offset, and per node a bit per (term, sign) whose
+  // neighbour x ± e_k lies inside the grid: the front then never divides an index back into
+  // coordinates (64-bit divisions were most of an update).
+  std::vector<std::int32_t> step(static_cast<std::size_t>(K * n_stencils));  // |offset| < n < 2³¹
+  for (std::int64_t i = 0; i < K * n_stencils; ++i) {
+    const std::int8_t* e = &offs[3 * i];
+    std::int64_t d = 0;
+    for (int a = 0; a < dim; ++a) d += e[a] * stride[a];
+    step[i] = static_cast<std::int32_t>(d);
+  }
+  std::vector<std::uint16_t> inside(static_cast<std::size_t>(n), 0);
+  {
+    std::int64_t c[3] = {0, 0, 0};  // node i's coordinates, advanced with i
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (int k = 0; k < K; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          const std::int8_t* e = term(i, k);
+          bool in = true;
+          for (int a = 0; a < dim; ++a) {
+            const std::int64_t ca = c[a] + s * e[a];
+            in = in && ca >= 0 && ca < o.shape[a];
+          }
+          if (in) inside[i] |= static_cast<std::uint16_t>(1u << bit(k, s));
+        }
+      for (int a = dim - 1; a >= 0 && ++c[a] == o.shape[a]; --a) c[a] = 0;
+    }
+  }
+  // The node at x + sign · e_k, or -1 outside the grid.
+  auto neighbour = [&](std::int64_t x, int k, int sign) -> std::int64_t {
+    if (!(inside[x] >> bit(k, sign) & 1)) return -1;
+    return x + sign * step[K * stencil(x) + k];
+  };
   // Reverse stencils: accepting y updates every x that has y among its ± offsets. A constant
   // metric needs none (x = y ∓ e_k).
   std::vector<std::int32_t> rev_off, rev;
@@ -174,11 +194,9 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
         cur.assign(rev_off.begin(), rev_off.end() - 1);
       }
       for (std::int64_t i = 0; i < n; ++i) {
-        std::int64_t ci[3];
-        coords(i, ci);
         for (int k = 0; k < K; ++k)
           for (int s = -1; s <= 1; s += 2) {
-            const std::int64_t j = offset_node(i, ci, term(i, k), s);
+            const std::int64_t j = neighbour(i, k, s);
             if (j < 0 || !(rho[K * i + k] > 0)) continue;
             if (pass == 0) ++rev_off[j + 1];
             else rev[cur[j]++] = static_cast<std::int32_t>(i);
@@ -228,15 +246,13 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       double px[3] = {0, 0, 0};
       std::int64_t rest = x;
       for (int a = 0; a < dim; ++a) px[a] = double(rest / stride[a]), rest %= stride[a];
-      std::int64_t cx[3];
-      coords(x, cx);
       for (int k = 0; k < K; ++k)
         for (int s = -1; s <= 1; s += 2) {
           const std::int8_t* e = term(x, k);
-          if (offset_node(x, cx, e, s) < 0) continue;
+          if (neighbour(x, k, s) < 0) continue;
           double py[3] = {0, 0, 0};
           for (int a = 0; a < dim; ++a) py[a] = px[a] + s * e[a];
-          if (segment_blocked(px, py)) hidden[x] |= static_cast<std::uint16_t>(1u << (2 * k + (s > 0)));
+          if (segment_blocked(px, py)) hidden[x] |= static_cast<std::uint16_t>(1u << bit(k, s));
         }
     }
   }
@@ -299,15 +315,13 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     std::int32_t lab = -1;
     double best = kInf;
     int m = 0;
-    std::int64_t cx[3];
-    coords(x, cx);
     for (int k = 0; k < K; ++k) {
       const double wk = rho[K * stencil(x) + k];
       if (!(wk > 0)) continue;
       double vk = kInf;
       for (int s = -1; s <= 1; s += 2) {
-        if (!hidden.empty() && (hidden[x] >> (2 * k + (s > 0)) & 1)) continue;
-        const std::int64_t y = offset_node(x, cx, term(x, k), s);
+        if (!hidden.empty() && (hidden[x] >> bit(k, s) & 1)) continue;
+        const std::int64_t y = neighbour(x, k, s);
         if (y >= 0 && state[y] == 2 && r.distance[y] < vk) {
           vk = r.distance[y];
           if (vk < best) best = vk, lab = r.label[y];
@@ -338,11 +352,9 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     ++r.accepted;
     if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
     if (o.constant_metric) {
-      std::int64_t cy[3];
-      coords(y, cy);
       for (int k = 0; k < K; ++k)
         for (int s = -1; s <= 1; s += 2) {
-          const std::int64_t x = offset_node(y, cy, term(0, k), s);
+          const std::int64_t x = neighbour(y, k, s);
           if (x >= 0 && rho[k] > 0) visit(x);
         }
     } else {

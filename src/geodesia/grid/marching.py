@@ -79,7 +79,8 @@ def check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
     if H.shape not in ((d, d), tuple(shape) + (d, d)):
         raise InputError(f"{where}: metric must have shape {(d, d)} or {tuple(shape) + (d, d)}; got {H.shape}")
     Hs = H.reshape(-1, d, d)
-    scale = np.abs(Hs).max(axis=(1, 2))
+    # The diagonal bounds every entry of an SPD tensor; the core checks with the same scale.
+    scale = np.abs(Hs[:, 0, 0]) + np.abs(Hs[:, d - 1, d - 1])
     if not np.all(np.isfinite(Hs)) or np.any([np.abs(Hs[:, i, j] - Hs[:, j, i]) > 1e-12 * scale
                                               for i in range(d) for j in range(i)]):
         raise InputError(f"{where}: metric tensors must be finite and symmetric")
@@ -98,8 +99,8 @@ def check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
 def _metric_for_core(metric: Any, shape: tuple, where: str) -> np.ndarray:
     H = check_metric(metric, shape, where)
     d = len(shape)
-    if H.ndim > 2:  # per-node stencils, weights and reverse stencils: about 130 bytes a node in 3D
-        require_memory((60.0 if d == 2 else 130.0) * float(np.prod(shape)), where, f"a {shape} metric field",
+    if H.ndim > 2:  # per-node stencils, weights, steps and reverse stencils: about 160 bytes a node in 3D
+        require_memory((75.0 if d == 2 else 160.0) * float(np.prod(shape)), where, f"a {shape} metric field",
                        "use a constant metric, a coarser grid or a cropped region")
     return np.ascontiguousarray(H.ravel())
 
