@@ -32,8 +32,12 @@ def exact_reference(v, f, src):
         import pygeodesic.geodesic as geodesic
     except ImportError:
         return None
-    algo = geodesic.PyGeodesicAlgorithmExact(v, f)
-    d, _ = algo.geodesicDistances(np.array([src]), None)
+    try:
+        algo = geodesic.PyGeodesicAlgorithmExact(v, f)
+        d, _ = algo.geodesicDistances(np.array([src]), None)
+    except (OverflowError, RuntimeError, ValueError) as exc:  # e.g. OverflowError on ogre.obj (numpy 2.4)
+        print(f"  pygeodesic failed ({type(exc).__name__}: {exc}); no exact reference")
+        return None
     d = np.asarray(d, dtype=float)
     d[d > 1e30] = np.inf
     return d
