@@ -167,15 +167,23 @@ def test_auto_backend_factorises_first():
     assert gd.HeatSolver(m, backend="superlu").backend == "superlu"
 
 
+def _sphere_with_hole():
+    ico = gd.examples.icosphere(3)
+    return gd.TriangleMesh(ico.vertices, ico.faces[1:])  # 3 boundary vertices: one CVXOPT factor
+
+
 @pytest.mark.parametrize("backend", gd.linalg.available_backends())
 @pytest.mark.parametrize("boundary", ["average", "dirichlet", "neumann"])
-def test_every_backend_agrees_with_boundary(backend, boundary):
-    """A mesh with boundary: the Dirichlet heat system is the interior block of the Neumann one
-    (one factor for both on CVXOPT)."""
-    m = gd.examples.plane_with_hole()
+@pytest.mark.parametrize("make", [gd.examples.plane_with_hole, _sphere_with_hole])
+def test_every_backend_agrees_with_boundary(backend, boundary, make):
+    """Meshes with boundary: the Dirichlet heat system is the interior block of the Neumann one
+    (one factor for both on CVXOPT where few vertices are on the boundary)."""
+    m = make()
     ref = gd.HeatSolver(m, backend="superlu", boundary=boundary).distance_batch([0, 7])
     s = gd.HeatSolver(m, backend=backend, boundary=boundary)
     np.testing.assert_allclose(s.distance_batch([0, 7]), ref, rtol=1e-7, atol=1e-9)
+    if boundary != "neumann":  # 120 of 660 on the plane's boundary: two factorisations pay there
+        assert s._heat.shared == (backend == "cvxopt" and make is _sphere_with_hole)
 
 
 def _spd(n, dominant, seed=0):
@@ -191,7 +199,7 @@ def _spd(n, dominant, seed=0):
 
 @pytest.mark.parametrize("backend", gd.linalg.available_backends())
 @pytest.mark.parametrize("dominant", [True, False])
-@pytest.mark.parametrize("n_outer", [7, 400])  # 400: past the one-factor limit
+@pytest.mark.parametrize("n_outer", [7, 400])
 def test_nested_factor_solves_the_matrix_and_its_block(backend, dominant, n_outer):
     import scipy.sparse as sp
 
@@ -200,7 +208,8 @@ def test_nested_factor_solves_the_matrix_and_its_block(backend, dominant, n_oute
     rng = np.random.default_rng(1)
     inner = np.sort(rng.permutation(n)[: n - n_outer])
     f = gd.linalg.factorize_nested(A, inner, backend)
-    assert f.backend == backend
+    # Simplicial (dominant) factors share below k² ≤ 4n, supernodal ones up to 1000 left out.
+    assert f.backend == backend and f.shared == (backend == "cvxopt" and (n_outer == 7 or not dominant))
     B = rng.normal(size=(n, 3))
     x, y = f.solve_both(B)
     np.testing.assert_allclose(A @ x, B, atol=1e-9)

@@ -146,6 +146,10 @@ def _to_cvxopt(a: sp.spmatrix):
                            cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
 
 
+def _cvxopt_simplicial(a: sp.spmatrix, n: int) -> bool:
+    return n < 30_000 and _strictly_diagonally_dominant(a)
+
+
 def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
     """(CHOLMOD factor, simplicial?) of ``a``; ``order``: a fill-reducing permutation to use as
     given (no postordering), else CHOLMOD's AMD."""
@@ -158,7 +162,7 @@ def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
     # as fast as simplicial (measured on the shared meshes' heat matrices). CVXOPT's simplicial
     # factor is LDLᵀ, which does not refuse indefinite matrices: it is used only where strict
     # diagonal dominance with a positive diagonal proves A positive definite (Gershgorin).
-    simplicial = n < 30_000 and _strictly_diagonally_dominant(a)
+    simplicial = _cvxopt_simplicial(a, n)
     with _CVXOPT_LOCK:
         try:
             cholmod.options["supernodal"] = 0 if simplicial else 2
@@ -196,9 +200,11 @@ class NestedFactor:
     elsewhere (a Dirichlet problem beside its Neumann one); ``solve_mean(b)`` their mean, which
     costs one solve on a shared factor."""
 
-    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray, bool], tuple[np.ndarray, ...]]):
+    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray, bool], tuple[np.ndarray, ...]],
+                 shared: bool):
         self.backend = backend
         self.n = n
+        self.shared = shared  # one factorisation serves both
         self._solve = solve  # (b, mean) -> (x, y), or (mean,)
 
     def solve_both(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -217,9 +223,12 @@ class NestedFactor:
         return out
 
 
-# One shared factor puts the rest of the matrix last, where its Schur complement is dense: worth
-# it while that block is small (its factorisation costs about k³/3).
-_NESTED_MAX_OUTER = 300
+def _one_factor_pays(n: int, k: int, simplicial: bool) -> bool:
+    """One shared factor puts the k left-out unknowns last, where their Schur complement is dense.
+    Measured on jittered planes and the shared meshes: a simplicial factor (no BLAS) loses once
+    that block holds more entries than a few per unknown (60² plane, 236 left out: 28 vs 25 ms),
+    a supernodal one still wins at 796 of 40k (163 vs 195 ms)."""
+    return k * k <= 4 * n if simplicial else k <= 1000
 
 
 def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -> NestedFactor:
@@ -228,7 +237,7 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
     On CVXOPT, one factorisation with ``inner`` ordered first (AMD within it): P A Pᵀ = L D Lᵀ has
     the block's factor as its leading block, so the block's solve is the full forward solve, the
     other unknowns zeroed, and the backward solve — both back-substitutions in one two-column
-    sweep. Elsewhere, or when more than a few hundred unknowns are left out, two factorisations.
+    sweep. Elsewhere, or when too many unknowns are left out (`_one_factor_pays`), two factorisations.
     """
     backend = _backend_name(backend)
     a = sp.csc_matrix(a, dtype=np.float64)
@@ -238,7 +247,7 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
     left_out[inner] = False
     outer = np.flatnonzero(left_out)
     block = a[inner][:, inner].tocsc()
-    if backend != "cvxopt" or len(outer) > _NESTED_MAX_OUTER or len(inner) == 0:
+    if backend != "cvxopt" or len(inner) == 0 or not _one_factor_pays(n, len(outer), _cvxopt_simplicial(a, n)):
         full, part = factorize_many([a, block], backend)
 
         def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
@@ -246,7 +255,7 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
             y[inner] = part.solve(b[inner])
             return (0.5 * (x + y),) if mean else (x, y)
 
-        return NestedFactor(full.backend, n, solve)
+        return NestedFactor(full.backend, n, solve, shared=False)
     return _cvxopt_nested(a, n, block, inner, outer)
 
 
@@ -284,7 +293,7 @@ def _cvxopt_nested(a, n, block, inner, outer) -> NestedFactor:
             return (out.reshape(b.shape),)
         return out[:, :k].reshape(b.shape), out[:, k:].reshape(b.shape)
 
-    return NestedFactor("cvxopt", n, solve)
+    return NestedFactor("cvxopt", n, solve, shared=True)
 
 
 def _cholmod(a: sp.csc_matrix, n: int) -> Factor:
