@@ -227,14 +227,14 @@ class HeatSolver:
         u, ud = self._heat.solve_both(u0)
         return ud, u
 
-    def _warn_on_underflow(self, u_neumann: np.ndarray, picks_per_query) -> None:
+    def _warn_on_underflow(self, u_positive: np.ndarray, picks_per_query) -> None:
         """Neumann heat (or its mean with the Dirichlet one) is positive on every vertex of a
         source's component unless it underflowed."""
         lost = 0
         for k, picks in enumerate(picks_per_query):
             lit = np.zeros(self._n_components, dtype=bool)
             lit[[self._components[idx[0]] for idx, _, _ in picks]] = True
-            lost += int(np.sum((u_neumann[:, k] <= 0) & lit[self._components]))
+            lost += int(np.sum((u_positive[:, k] <= 0) & lit[self._components]))
         if lost:
             warnings.warn(
                 f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "

@@ -364,8 +364,8 @@ def _project(v: np.ndarray) -> np.ndarray:
 
 
 def _disc_scale(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """max(|(a, b)|, 1): dividing by it projects onto the unit disc (in place ufuncs: this runs
-    once per ADMM iteration over every face)."""
+    """max(|(a, b)|, 1): dividing by it projects onto the unit disc (in-place ufuncs: all-pairs
+    ADMM runs it over every face and column each iteration)."""
     n2 = a * a
     n2 += b * b
     np.maximum(n2, 1.0, out=n2)
