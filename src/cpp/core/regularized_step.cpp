@@ -11,15 +11,17 @@ namespace geodesia {
 AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
                                    const double* face_weight, const double* vertex_weight, std::int64_t n) {
   GEODESIA_REQUIRE(n_faces >= 0 && n >= 0 && n <= std::numeric_limits<std::int32_t>::max(), "invalid sizes");
-  faces_.resize(3 * n_faces);
-  for (std::int64_t j = 0; j < 3 * n_faces; ++j) {
-    GEODESIA_REQUIRE(faces[j] >= 0 && faces[j] < n, "face corner " << j << " = " << faces[j] << " is out of range");
-    faces_[j] = static_cast<std::int32_t>(faces[j]);
+  faces_.resize(n_faces);
+  for (std::int64_t f = 0; f < n_faces; ++f) {
+    Face& face = faces_[f];
+    for (int c = 0; c < 3; ++c) {
+      const std::int64_t v = faces[3 * f + c];
+      GEODESIA_REQUIRE(v >= 0 && v < n, "face corner " << 3 * f + c << " = " << v << " is out of range");
+      face.vertex[c] = static_cast<std::int32_t>(v);
+    }
+    for (int c = 0; c < 4; ++c) face.gradient[c] = gradient[6 * f + c];  // corners 0 and 1
+    face.weight = face_weight[f];
   }
-  gradient_.resize(4 * n_faces);
-  for (std::int64_t f = 0; f < n_faces; ++f)
-    for (int c = 0; c < 4; ++c) gradient_[4 * f + c] = gradient[6 * f + c];  // corners 0 and 1
-  weight_.assign(face_weight, face_weight + n_faces);
   inv_vertex_weight_.resize(n);
   for (std::int64_t i = 0; i < n; ++i) {
     GEODESIA_REQUIRE(vertex_weight[i] > 0 && std::isfinite(vertex_weight[i]),
@@ -36,10 +38,11 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
   std::fill(div_y, div_y + n, 0.0);
   AdmmStepNorms norms;
   const double inv_rho = 1.0 / rho;
-  // Memory-bound (about 100 bytes per face read or written): one pass is the point.
+  // Memory-bound (about 120 bytes per face read or written): one pass is the point.
   for (std::int64_t f = 0; f < nf; ++f) {
-    const std::int32_t* v = faces_.data() + 3 * f;
-    const double* g = gradient_.data() + 4 * f;
+    const Face& face = faces_[f];
+    const std::int32_t* v = face.vertex;
+    const double* g = face.gradient;
     const double g2x = -(g[0] + g[2]), g2y = -(g[1] + g[3]);
     const double u0 = u[v[0]], u1 = u[v[1]], u2 = u[v[2]];
     const double gx = g[0] * u0 + g[2] * u1 + g2x * u2;
@@ -56,7 +59,7 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
     zf[1] = py;
     yf[0] += rho * (hx - px);
     yf[1] += rho * (hy - py);
-    const double w = weight_[f];
+    const double w = face.weight;
     norms.primal += w * ((gx - px) * (gx - px) + (gy - py) * (gy - py));
     norms.gradient += w * (gx * gx + gy * gy);
     norms.z += w * (px * px + py * py);

@@ -28,13 +28,17 @@ class AdmmGradientStep {
   AdmmStepNorms step(const double* u, double rho, double relax, double* z, double* y, double* div_z,
                      double* div_y) const;
 
-  std::int64_t n_faces() const { return static_cast<std::int64_t>(weight_.size()); }
+  std::int64_t n_faces() const { return static_cast<std::int64_t>(faces_.size()); }
   std::int64_t n_vertices() const { return static_cast<std::int64_t>(inv_vertex_weight_.size()); }
 
  private:
-  std::vector<std::int32_t> faces_;      // (F, 3)
-  std::vector<double> gradient_;         // (F, 2, 2): corners 0 and 1; corner 2's is −(∇φ₀ + ∇φ₁)
-  std::vector<double> weight_;           // (F,)
+  // What the pass reads about a face, in one record (one stream instead of three).
+  struct Face {
+    double gradient[4];      // corners 0 and 1; corner 2's is −(∇φ₀ + ∇φ₁)
+    double weight;
+    std::int32_t vertex[3];
+  };
+  std::vector<Face> faces_;
   std::vector<double> inv_vertex_weight_;  // (n,)
 };
 
