@@ -217,8 +217,10 @@ class RegularizedSolver:
                 schur[id(factor)] = (Kinv_E, Kinv_E[pinned])
             Kinv_E, S = schur[id(factor)]
             x = factor.solve(rhs)
-            lam = np.linalg.solve(S, x[pinned] - values)
-            return x - Kinv_E @ lam
+            if len(pinned) == 1:  # one pinned vertex (a vertex source): no LAPACK call per iteration
+                x -= Kinv_E[:, 0] * ((x[pinned[0]] - values[0]) / S[0, 0])
+                return x
+            return x - Kinv_E @ np.linalg.solve(S, x[pinned] - values)
 
         def solve(rhs: np.ndarray, rho: float) -> np.ndarray:
             if self._W is None:  # Dirichlet: (α + ρ) L u = rhs
