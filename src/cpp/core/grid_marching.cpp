@@ -143,9 +143,15 @@ GridResult grid_fast_marching(const std::vector<GridSeed>& seeds, const GridOpti
   const double h2inv[3] = {1 / (o.spacing[0] * o.spacing[0]), 1 / (o.spacing[1] * o.spacing[1]),
                            1 / (o.spacing[2] * o.spacing[2])};
   // Grid coordinates of node i (divisions are costly: done once per accepted node, and the
-  // neighbours' coordinates derived from them).
+  // neighbours' coordinates derived from them): d − 1 of them, 32-bit (n < 2³¹).
   auto coords = [&](std::int64_t i, std::int64_t* x) {
-    for (int k = 0; k < d; ++k) x[k] = (i / stride[k]) % o.shape[k];
+    std::uint32_t rest = static_cast<std::uint32_t>(i);
+    for (int k = 0; k + 1 < d; ++k) {
+      const std::uint32_t q = rest / static_cast<std::uint32_t>(stride[k]);
+      x[k] = q;
+      rest -= q * static_cast<std::uint32_t>(stride[k]);
+    }
+    x[d - 1] = rest;
   };
   // First-order value of node i (coordinates xi) from its Computed neighbours; also the label of
   // the best support.
