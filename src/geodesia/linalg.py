@@ -3,13 +3,14 @@
 Backends, in the order ``backend="auto"`` tries them: ``cholmod`` (scikit-sparse), ``cholespy``
 (``pip install geodesia[fast]``: the fastest solves and batches), ``cvxopt`` (CVXOPT's CHOLMOD:
 simplicial below 30k unknowns, solving as fast as cholespy and factorising 2–3× faster;
-supernodal above, factorising 3–4× faster but solving 1.5–2× slower; the better choice for
-build-once-query-few work; ``pip install geodesia[fast]``), ``pardiso``
-(pypardiso, MKL) and ``superlu`` (scipy, always there; COLAMD ordering, which is far faster than
-MMD_AT_PLUS_A on mesh matrices). Every `Factor` reports the backend it used. `factorize_many`
-factorises several matrices at once; `factorize_nested` one matrix together with a principal
-block of it (one factor on CVXOPT, two elsewhere). (CVXOPT updates its factors in place, so two matrices of
-one pattern cannot share a symbolic analysis there.)
+supernodal above, factorising 3–4× faster but solving 1.5–2× slower, with no gain from many
+right-hand sides; the better choice for build-once-query-few work, first in `FACTOR_FIRST`, the
+order `HeatSolver` uses; ``pip install geodesia[fast]``), ``pardiso`` (pypardiso, MKL) and
+``superlu`` (scipy, always there; COLAMD ordering, which is far faster than MMD_AT_PLUS_A on mesh
+matrices). Every `Factor` reports the backend it used. `factorize_many` factorises several
+matrices at once; `factorize_nested` one matrix together with a principal block of it (one factor
+on CVXOPT where that pays, two elsewhere). (CVXOPT updates its factors in place, so two matrices
+of one pattern cannot share a symbolic analysis there.)
 """
 
 from __future__ import annotations
