@@ -89,6 +89,8 @@ def factorize_many(matrices, backend: str = "auto") -> list[Factor]:
     backend = _backend_name(backend)
     mats = [sp.csc_matrix(a, dtype=np.float64) for a in matrices]
     try:
+        if backend == "cvxopt" and len(mats) > 1:
+            return _cvxopt_many(mats)
         if len(mats) == 1 or backend in _HOLDS_GIL:  # threads would only add their start-up cost
             return [_FACTORIZERS[backend](a, a.shape[0]) for a in mats]
         from concurrent.futures import ThreadPoolExecutor
@@ -151,9 +153,9 @@ def _cvxopt_simplicial(a: sp.spmatrix, n: int) -> bool:
     return n < 30_000 and _strictly_diagonally_dominant(a)
 
 
-def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
-    """(CHOLMOD factor, simplicial?) of ``a``; ``order``: a fill-reducing permutation to use as
-    given (no postordering), else CHOLMOD's AMD."""
+def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None, exact_order: bool = True):
+    """(CHOLMOD factor, simplicial?) of ``a``; ``order``: a fill-reducing permutation to use
+    instead of CHOLMOD's AMD, as given (``exact_order``: not even postordered), else CHOLMOD's AMD."""
     import cvxopt
     from cvxopt import cholmod
 
@@ -169,8 +171,8 @@ def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
             cholmod.options["supernodal"] = 0 if simplicial else 2
             if order is None:
                 F = cholmod.symbolic(A, uplo="L")
-            else:  # exactly this order: the user permutation only, not postordered
-                cholmod.options.update(nmethods=1, postorder=False)
+            else:  # this order only (CHOLMOD would also try its AMD), postordered unless exact
+                cholmod.options.update(nmethods=1, postorder=not exact_order)
                 F = cholmod.symbolic(A, p=cvxopt.matrix(np.asarray(order, dtype=np.int64)), uplo="L")
             cholmod.numeric(A, F)  # supernodal: ArithmeticError when A is not positive definite
         except ArithmeticError as exc:  # CVXOPT's message is the failing column alone
@@ -180,11 +182,31 @@ def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None):
     return F, simplicial
 
 
-def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
+def _cvxopt_many(mats: list) -> list[Factor]:
+    """One AMD ordering per sparsity pattern: the heat method's heat and Poisson matrices share
+    theirs, and the ordering is most of CHOLMOD's symbolic analysis (macaque: 130 of 180 ms)."""
+    from cvxopt import amd
+
+    orders: list = []  # (matrix, its fill-reducing order)
+    factors = []
+    for a in mats:
+        order = next((o for b, o in orders if _same_pattern(a, b)), None)
+        if order is None:
+            order = np.asarray(amd.order(_to_cvxopt(a))).ravel()
+            orders.append((a, order))
+        factors.append(_cvxopt(a, a.shape[0], order))
+    return factors
+
+
+def _same_pattern(a: sp.csc_matrix, b: sp.csc_matrix) -> bool:
+    return a.shape == b.shape and np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
+
+
+def _cvxopt(a: sp.csc_matrix, n: int, order: np.ndarray | None = None) -> Factor:
     import cvxopt
     from cvxopt import cholmod
 
-    F, _ = _cvxopt_factor(a, n)
+    F, _ = _cvxopt_factor(a, n, order, exact_order=False)
 
     def solve(b: np.ndarray) -> np.ndarray:
         B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
