@@ -257,6 +257,24 @@ def sp_eye(n):
     return sp.eye(n, format="csc")
 
 
+@pytest.mark.parametrize("boundary", ["average", "neumann"])
+def test_vertex_batch_equals_the_general_path(boundary):
+    """One vertex per query takes a vectorised path: the same numbers as one-element source lists,
+    across components, with an unreferenced vertex and repeated sources."""
+    comp = two_components()
+    V = np.vstack([comp.vertices, [[9.0, 9.0, 9.0]]])  # vertex 8: referenced by no face
+    m = gd.TriangleMesh(V, comp.faces)
+    s = gd.HeatSolver(m, boundary=boundary)
+    queries = [0, 5, 8, 0, 3]
+    fast = s.distance_batch(queries)
+    general = s.distance_batch([[q] for q in queries])
+    np.testing.assert_array_equal(np.isinf(fast), np.isinf(general))
+    np.testing.assert_allclose(fast[np.isfinite(fast)], general[np.isfinite(general)], rtol=0, atol=1e-12)
+    assert fast[2, 8] == 0 and np.all(np.isinf(np.delete(fast[2], 8)))
+    with pytest.raises(gd.InputError):
+        s.distance_batch([0, m.n_vertices])
+
+
 def test_agrees_with_potpourri3d():
     pp3d = pytest.importorskip("potpourri3d")
     m = gd.examples.icosphere(4)

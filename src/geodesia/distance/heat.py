@@ -155,6 +155,9 @@ class HeatSolver:
             raise InputError(f"{where}: give a list of sources; got {list_of_sources!r}")
         if len(list_of_sources) == 0:
             raise InputError(f"{where}: the list of sources is empty")
+        if self.refine == 0 and all(isinstance(s, (int, np.integer)) and not isinstance(s, bool)
+                                    for s in list_of_sources):
+            return self._vertex_batch(as_points(self.input_mesh, list(list_of_sources), where).vertex)
         queries = [self._query(s, where) for s in list_of_sources]
         u0 = np.stack([q[0] for q in queries], axis=1)  # (n_active, k)
         u, u_positive = self._integrate_heat(u0)
@@ -168,6 +171,29 @@ class HeatSolver:
         for k, (_, picks, lonely) in enumerate(queries):
             out[k, self._active[keep]] = self._shift(phi[:, k], picks)[keep]
             out[k, lonely] = 0.0
+        return out
+
+    def _vertex_batch(self, vertices: np.ndarray) -> np.ndarray:
+        """`distance_batch` for one vertex per query (pairwise rows), vectorised over the queries:
+        the per-query Python of the general path was a third of a 100-source batch on spot."""
+        k = len(vertices)
+        idx = self._index[vertices]  # -1: an unreferenced vertex, at distance 0 from itself only
+        cols = np.flatnonzero(idx >= 0)
+        u0 = np.zeros((len(self._active), k))
+        u0[idx[cols], cols] = 1.0
+        u, u_positive = self._integrate_heat(u0)
+        div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
+                                                   np.ascontiguousarray(u))
+        phi = self._poisson.solve(div)
+        out = np.full((k, self.input_mesh.n_vertices), np.inf)
+        if len(cols):
+            on_component = self._components[None, :] == self._components[idx[cols]][:, None]  # (q, n_active)
+            lost = int(np.sum((u_positive[:, cols].T <= 0) & on_component))
+            if lost:
+                _warn_underflow(lost)
+            shifted = phi[:, cols].T - phi[idx[cols], cols][:, None]
+            out[np.ix_(cols, self._active)] = np.where(on_component, np.maximum(shifted, 0.0), np.inf)
+        out[np.arange(k), vertices] = 0.0
         return out
 
     # ------------------------------------------------------------------ steps
@@ -236,9 +262,7 @@ class HeatSolver:
             lit[[self._components[idx[0]] for idx, _, _ in picks]] = True
             lost += int(np.sum((u_positive[:, k] <= 0) & lit[self._components]))
         if lost:
-            warnings.warn(
-                f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
-                f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=4)
+            _warn_underflow(lost)
 
     def _shift(self, phi: np.ndarray, picks) -> np.ndarray:
         """Per component: subtract the smallest value at a source; inf where no source is.
@@ -259,6 +283,11 @@ class HeatSolver:
             if len(idx) == 1:
                 out[idx[0]] = 0.0
         return out
+
+
+def _warn_underflow(lost: int) -> None:
+    warnings.warn(f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
+                  f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=5)
 
 
 def _child(face: int, b: np.ndarray, n_faces: int) -> tuple[int, np.ndarray]:
