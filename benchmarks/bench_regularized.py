@@ -8,23 +8,13 @@ against exact distances (our exact solver), on the shared meshes of ≤ 100k fac
 from __future__ import annotations
 
 import argparse
-import time
 import warnings
 
 import numpy as np
 
 import geodesia as gd
 from geodesia.distance.regularized import _project
-from _common import default_source, load_quietly, machine, mesh_paths
-
-
-def _median_seconds(f, repeat=15):  # the machine is noisy: medians
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+from _common import default_source, load_quietly, machine, mesh_paths, timed
 
 
 def bench(name, mesh, alphas):
@@ -32,20 +22,20 @@ def bench(name, mesh, alphas):
     exact = gd.ExactSolver(mesh).distance(src)
     heat = gd.HeatSolver(mesh)
     dh = heat.distance(src)
-    t_heat = _median_seconds(lambda: heat.distance(src))
+    t_heat = timed(lambda: heat.distance(src), 15)[0]
     ok = np.isfinite(exact)
     err = lambda d: float(np.mean(np.abs(d[ok] - exact[ok])) / exact[ok].max())  # noqa: E731
     parts = [f"{name:20s} {mesh.n_faces:7d} F  heat solve {t_heat * 1e3:.1f} ms err {err(dh):.2%}"]
     # The per-iteration yardstick: one back-substitution plus the unit-disc projection.
     solver = gd.RegularizedSolver(mesh)
     rhs, grads = np.random.default_rng(0).random(solver._G.shape[1]), solver._G @ dh[solver._active]
-    t_step = _median_seconds(lambda: solver._factor.solve(rhs)) + _median_seconds(lambda: _project(grads))
+    t_step = timed(lambda: solver._factor.solve(rhs), 15)[0] + timed(lambda: _project(grads), 15)[0]
     for a in alphas:
         solver = gd.RegularizedSolver(mesh, alpha=a * mesh.diagonal)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gd.GeodesiaWarning)
             d = solver.distance(src)  # also builds the warm start's heat solver
-            t = _median_seconds(lambda: solver.distance(src), repeat=5)
+            t = timed(lambda: solver.distance(src), 5)[0]
         per_it = (t - t_heat) / solver.last_iterations
         parts.append(f"α={a:g}·diag: {solver.last_iterations} it, {t / t_heat:.0f}× heat, "
                      f"{per_it / t_step:.2f}× (solve+proj)/it, err {err(d):.2%}")

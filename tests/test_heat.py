@@ -244,17 +244,13 @@ def test_underflow_far_from_the_source_is_reported(boundary):
 
 @pytest.mark.parametrize("backend", gd.linalg.available_backends())
 def test_factorize_many_shares_orderings_only_between_equal_patterns(backend):
+    import scipy.sparse as sp
+
     A, B = _spd(300, True), _spd(300, False)  # different patterns; A and 2A + I share one
-    mats = [A, B, (2 * A + sp_eye(300)).tocsc()]
+    mats = [A, B, (2 * A + sp.eye(300)).tocsc()]
     b = np.random.default_rng(2).normal(size=300)
     for m, f in zip(mats, gd.linalg.factorize_many(mats, backend)):
         np.testing.assert_allclose(m @ f.solve(b), b, atol=1e-9)
-
-
-def sp_eye(n):
-    import scipy.sparse as sp
-
-    return sp.eye(n, format="csc")
 
 
 @pytest.mark.parametrize("boundary", ["average", "neumann"])

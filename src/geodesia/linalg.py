@@ -150,22 +150,22 @@ def _to_cvxopt(a: sp.spmatrix):
 
 
 def _cvxopt_simplicial(a: sp.spmatrix, n: int) -> bool:
+    """Whether CVXOPT factors ``a`` simplicial (LDLᵀ) rather than supernodal.
+
+    Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x slower
+    there) and its factorisation is still 2-3x faster; above, supernodal factorises twice as fast
+    as simplicial (measured on the shared meshes' heat matrices). CVXOPT's simplicial factor is
+    LDLᵀ, which does not refuse indefinite matrices: it is used only where strict diagonal
+    dominance with a positive diagonal proves A positive definite (Gershgorin)."""
     return n < 30_000 and _strictly_diagonally_dominant(a)
 
 
-def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None, exact_order: bool = True):
-    """(CHOLMOD factor, simplicial?) of ``a``; ``order``: a fill-reducing permutation to use
-    instead of CHOLMOD's AMD, as given (``exact_order``: not even postordered), else CHOLMOD's AMD."""
+def _cvxopt_factor(A, simplicial: bool, order: np.ndarray | None = None, exact_order: bool = True):
+    """CHOLMOD's factor of the CVXOPT matrix ``A``; ``order``: a fill-reducing permutation to use
+    instead of CHOLMOD's AMD, as given (``exact_order``: not even postordered)."""
     import cvxopt
     from cvxopt import cholmod
 
-    A = _to_cvxopt(a)
-    # Simplicial below 30k unknowns: its solves match cholespy's (supernodal ones are 1.5-2x
-    # slower there) and its factorisation is still 2-3x faster; above, supernodal factorises twice
-    # as fast as simplicial (measured on the shared meshes' heat matrices). CVXOPT's simplicial
-    # factor is LDLᵀ, which does not refuse indefinite matrices: it is used only where strict
-    # diagonal dominance with a positive diagonal proves A positive definite (Gershgorin).
-    simplicial = _cvxopt_simplicial(a, n)
     with _CVXOPT_LOCK:
         try:
             cholmod.options["supernodal"] = 0 if simplicial else 2
@@ -179,7 +179,7 @@ def _cvxopt_factor(a: sp.csc_matrix, n: int, order: np.ndarray | None = None, ex
             raise ArithmeticError(f"not positive definite: CHOLMOD stopped at column {exc}") from None
         finally:
             cholmod.options.clear()
-    return F, simplicial
+    return F
 
 
 def _cvxopt_many(mats: list) -> list[Factor]:
@@ -190,11 +190,13 @@ def _cvxopt_many(mats: list) -> list[Factor]:
     orders: list = []  # (matrix, its fill-reducing order)
     factors = []
     for a in mats:
+        n = a.shape[0]
+        A = _to_cvxopt(a)
         order = next((o for b, o in orders if _same_pattern(a, b)), None)
         if order is None:
-            order = np.asarray(amd.order(_to_cvxopt(a))).ravel()
+            order = np.asarray(amd.order(A)).ravel()
             orders.append((a, order))
-        factors.append(_cvxopt(a, a.shape[0], order))
+        factors.append(_cvxopt_solver(_cvxopt_factor(A, _cvxopt_simplicial(a, n), order, exact_order=False), n))
     return factors
 
 
@@ -202,11 +204,13 @@ def _same_pattern(a: sp.csc_matrix, b: sp.csc_matrix) -> bool:
     return a.shape == b.shape and np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
 
 
-def _cvxopt(a: sp.csc_matrix, n: int, order: np.ndarray | None = None) -> Factor:
+def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
+    return _cvxopt_solver(_cvxopt_factor(_to_cvxopt(a), _cvxopt_simplicial(a, n)), n)
+
+
+def _cvxopt_solver(F, n: int) -> Factor:
     import cvxopt
     from cvxopt import cholmod
-
-    F, _ = _cvxopt_factor(a, n, order, exact_order=False)
 
     def solve(b: np.ndarray) -> np.ndarray:
         B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
@@ -270,7 +274,8 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
     left_out[inner] = False
     outer = np.flatnonzero(left_out)
     block = a[inner][:, inner].tocsc()
-    if backend != "cvxopt" or len(inner) == 0 or not _one_factor_pays(n, len(outer), _cvxopt_simplicial(a, n)):
+    simplicial = backend == "cvxopt" and _cvxopt_simplicial(a, n)
+    if backend != "cvxopt" or len(inner) == 0 or not _one_factor_pays(n, len(outer), simplicial):
         full, part = factorize_many([a, block], backend)
 
         def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
@@ -279,16 +284,16 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
             return (0.5 * (x + y),) if mean else (x, y)
 
         return NestedFactor(full.backend, n, solve, shared=False)
-    return _cvxopt_nested(a, n, block, inner, outer)
+    return _cvxopt_nested(a, n, block, inner, outer, simplicial)
 
 
-def _cvxopt_nested(a, n, block, inner, outer) -> NestedFactor:
+def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
     import cvxopt
     from cvxopt import amd, cholmod
 
     order = np.concatenate([inner[np.asarray(amd.order(_to_cvxopt(block))).ravel()], outer])
     try:
-        F, simplicial = _cvxopt_factor(a, n, order)
+        F = _cvxopt_factor(_to_cvxopt(a), simplicial, order)
     except (RuntimeError, ValueError, ArithmeticError) as exc:
         raise SolverError(f"factorize_nested: cvxopt failed ({exc})") from None
     k_inner = len(inner)

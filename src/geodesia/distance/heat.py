@@ -160,11 +160,10 @@ class HeatSolver:
             return self._vertex_batch(as_points(self.input_mesh, list(list_of_sources), where).vertex)
         queries = [self._query(s, where) for s in list_of_sources]
         u0 = np.stack([q[0] for q in queries], axis=1)  # (n_active, k)
-        u, u_positive = self._integrate_heat(u0)
-        self._warn_on_underflow(u_positive, [q[1] for q in queries])
-        div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
-                                                   np.ascontiguousarray(u))
-        phi = self._poisson.solve(div)
+        lit = np.zeros((len(queries), self._n_components), dtype=bool)
+        for k, (_, picks, _) in enumerate(queries):
+            lit[k, [self._components[idx[0]] for idx, _, _ in picks]] = True
+        phi = self._solve(u0, lit)
         n_out = self.input_mesh.n_vertices  # refined vertices beyond these are not reported
         out = np.full((len(queries), n_out), np.inf)
         keep = self._active < n_out
@@ -181,20 +180,26 @@ class HeatSolver:
         cols = np.flatnonzero(idx >= 0)
         u0 = np.zeros((len(self._active), k))
         u0[idx[cols], cols] = 1.0
-        u, u_positive = self._integrate_heat(u0)
-        div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
-                                                   np.ascontiguousarray(u))
-        phi = self._poisson.solve(div)
+        lit = np.zeros((k, self._n_components), dtype=bool)
+        lit[cols, self._components[idx[cols]]] = True
+        phi = self._solve(u0, lit)
         out = np.full((k, self.input_mesh.n_vertices), np.inf)
         if len(cols):
-            on_component = self._components[None, :] == self._components[idx[cols]][:, None]  # (q, n_active)
-            lost = int(np.sum((u_positive[:, cols].T <= 0) & on_component))
-            if lost:
-                _warn_underflow(lost)
+            on_component = lit[cols][:, self._components]  # (queries, n_active)
             shifted = phi[:, cols].T - phi[idx[cols], cols][:, None]
             out[np.ix_(cols, self._active)] = np.where(on_component, np.maximum(shifted, 0.0), np.inf)
         out[np.arange(k), vertices] = 0.0
         return out
+
+    def _solve(self, u0: np.ndarray, lit: np.ndarray) -> np.ndarray:
+        """φ (n_active, k) from the initial heat of k queries: heat, normalised gradient and its
+        divergence (fused in C++), Poisson. ``lit``: (k, n_components), the components holding
+        each query's sources (for the underflow check)."""
+        u, u_positive = self._integrate_heat(u0)
+        self._warn_on_underflow(u_positive, lit)
+        div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
+                                                   np.ascontiguousarray(u))
+        return self._poisson.solve(div)
 
     # ------------------------------------------------------------------ steps
     def _query(self, sources: Any, where: str):
@@ -253,16 +258,14 @@ class HeatSolver:
         u, ud = self._heat.solve_both(u0)
         return ud, u
 
-    def _warn_on_underflow(self, u_positive: np.ndarray, picks_per_query) -> None:
+    def _warn_on_underflow(self, u_positive: np.ndarray, lit: np.ndarray) -> None:
         """Neumann heat (or its mean with the Dirichlet one) is positive on every vertex of a
         source's component unless it underflowed."""
-        lost = 0
-        for k, picks in enumerate(picks_per_query):
-            lit = np.zeros(self._n_components, dtype=bool)
-            lit[[self._components[idx[0]] for idx, _, _ in picks]] = True
-            lost += int(np.sum((u_positive[:, k] <= 0) & lit[self._components]))
+        lost = int(np.sum((u_positive.T <= 0) & lit[:, self._components]))
         if lost:
-            _warn_underflow(lost)
+            warnings.warn(
+                f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
+                f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=5)
 
     def _shift(self, phi: np.ndarray, picks) -> np.ndarray:
         """Per component: subtract the smallest value at a source; inf where no source is.
@@ -283,11 +286,6 @@ class HeatSolver:
             if len(idx) == 1:
                 out[idx[0]] = 0.0
         return out
-
-
-def _warn_underflow(lost: int) -> None:
-    warnings.warn(f"HeatSolver: the heat underflowed to 0 at {lost} vertices far from the sources; distances "
-                  f"there are unreliable: increase t_coef", GeodesiaWarning, stacklevel=5)
 
 
 def _child(face: int, b: np.ndarray, n_faces: int) -> tuple[int, np.ndarray]:
