@@ -18,6 +18,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/backtrace.cpp
   src/cpp/core/virtual_source.cpp
   src/cpp/core/exact_geodesics.cpp
+  src/cpp/core/sweep_partition.cpp
   src/cpp/core/grid_marching.cpp
   src/cpp/core/grid_anisotropic.cpp
   src/cpp/core/trace_geodesic.cpp

@@ -32,7 +32,7 @@ void bind_exact(nb::module_& m) {
       .def("run",
            [](const geodesia::ExactGeodesicMesh& em, Array<index_t, 1> faces, Array<double, 2> bary,
               Array<index_t, 1> labels, double max_distance, Array<index_t, 1> targets, std::int64_t max_windows,
-              Array<double, 2> positions, Array<double, 1> target_upper, double epsilon) {
+              Array<double, 2> positions, Array<double, 1> target_upper, double epsilon, int threads) {
              const std::size_t k = faces.shape(0);
              if (bary.shape(0) != k || (k && bary.shape(1) != 3) || labels.shape(0) != k)
                throw std::invalid_argument("source faces (k,), barycentric (k, 3) and labels (k,) disagree");
@@ -46,6 +46,7 @@ void bind_exact(nb::module_& m) {
              options.max_windows = max_windows;
              if (!(epsilon >= 0 && epsilon < 1)) throw std::invalid_argument("epsilon must be in [0, 1)");
              options.epsilon = epsilon;
+             options.threads = threads;
              if (positions.shape(0) != 0) {  // empty: no point-to-point pruning
                if (positions.shape(0) != static_cast<std::size_t>(em.mesh.n_vertices) || positions.shape(1) != 3)
                  throw std::invalid_argument("positions must be (n_vertices, 3)");
@@ -61,10 +62,11 @@ void bind_exact(nb::module_& m) {
              }
              return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.windows,
                                     r.max_queue, to_numpy(std::move(r.in_face)), to_numpy(std::move(r.in_angle)),
-                                    to_numpy(std::move(r.in_sigma)), to_numpy(std::move(r.in_origin)), r.merges);
+                                    to_numpy(std::move(r.in_sigma)), to_numpy(std::move(r.in_origin)), r.merges, r.threads);
            },
            nb::arg("faces"), nb::arg("bary"), nb::arg("labels"), nb::arg("max_distance"), nb::arg("targets"),
-           nb::arg("max_windows"), nb::arg("positions"), nb::arg("target_upper"), nb::arg("epsilon") = 0.0)
+           nb::arg("max_windows"), nb::arg("positions"), nb::arg("target_upper"), nb::arg("epsilon") = 0.0,
+           nb::arg("threads") = 1)
       .def("path",
            [](const geodesia::ExactGeodesicMesh& em, Array<double, 2> vertices, Array<double, 1> distance,
               Array<index_t, 1> in_face, Array<double, 1> in_angle, Array<double, 1> in_sigma,

@@ -2,11 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <exception>
 #include <stdexcept>
+#include <system_error>
+#include <thread>
 
-#include "radix_heap.h"
+#include "front_exchange.h"
 #include "plane_geometry.h"
+#include "radix_heap.h"
 #include "require.h"
+#include "sweep_partition.h"
+#include "zeroed_pages.h"
 
 namespace geodesia {
 namespace {
@@ -148,49 +155,66 @@ inline double ray_hit(Vec2 s, double x, Vec2 p, Vec2 q) {
   return cross(p - s, d) / den;  // p + t e on the ray: cross(p + t e − s, d) = 0
 }
 
+// A window propagated on a half-edge, kept for trimming later ones. All zero: none (empty [0, 0]).
 struct Recent {
-  double b0 = 1, b1 = 0;  // empty
-  Vec2 s{0, 0};
-  double sigma = 0;
+  double b0, b1;
+  Vec2 s;
+  double sigma;
 };
 constexpr int kRecent = 2;  // 3, 4 or 8 cut hardly more windows and cost more
 
-// What a sweep keeps per half-edge, reused by the next sweep on the same thread: only the entries
-// a sweep wrote are reset, so a query stopped early (max_distance, targets) costs what it touches,
-// not O(half-edges) of allocation and page faults (fandisk: 1.4 ms per call before). After a
-// sweep that wrote much of it, the memory is released instead of kept.
+// What a sweep keeps per half-edge, in one record (a window reads and writes it all: one or two
+// cache lines, not one per field). All zero bits is the empty state.
+struct EdgeState {
+  Recent recent[kRecent];
+  double apex_best, apex_point;  // the one-angle rule's best path to the apex (when has_apex)
+  std::uint8_t recent_next, has_apex, touched;
+};
+
+// The per-half-edge records, reused by the next sweep on the same thread: only the records a
+// sweep wrote are reset, so a query stopped early (max_distance, targets) costs what it touches,
+// not O(half-edges) of initialisation (fandisk: 1.4 ms per call before). The memory comes zeroed
+// from the system, so pages a sweep never touches cost nothing (a parallel sweep's threads each
+// touch about half). After a sweep that wrote much of it, the memory is released instead of kept.
 struct SweepScratch {
-  std::vector<double> apex_best, apex_point;
-  std::vector<Recent> recent;
-  std::vector<std::uint8_t> recent_next, touched_flag;
+  ZeroedArray<EdgeState> state;
   std::vector<index_t> touched;
   bool in_use = false;
 
   void begin(std::size_t n_half_edges) {
     in_use = true;
-    if (apex_best.size() == n_half_edges) return;
-    apex_best.assign(n_half_edges, kInf);
-    apex_point.assign(n_half_edges, 0.0);
-    recent.assign(kRecent * n_half_edges, Recent{});
-    recent_next.assign(n_half_edges, 0);
-    touched_flag.assign(n_half_edges, 0);
-    touched.clear();
+    if (state.size() != n_half_edges) state = ZeroedArray<EdgeState>(n_half_edges), touched.clear();
   }
-  void touch(index_t h) {
-    if (!touched_flag[h]) touched_flag[h] = 1, touched.push_back(h);
+  EdgeState& touch(index_t h) {
+    EdgeState& e = state[h];
+    if (!e.touched) e.touched = 1, touched.push_back(h);
+    return e;
   }
   void end() {
     in_use = false;
-    if (4 * touched.size() > apex_best.size()) {  // a wide sweep: give the memory back
-      *this = SweepScratch{};
+    if (4 * touched.size() > state.size()) {  // a wide sweep: give the memory back
+      state = ZeroedArray<EdgeState>(), touched = {};
       return;
     }
-    for (index_t h : touched) {
-      apex_best[h] = kInf, apex_point[h] = 0, recent_next[h] = 0, touched_flag[h] = 0;
-      for (int k = 0; k < kRecent; ++k) recent[kRecent * static_cast<std::size_t>(h) + k] = Recent{};
-    }
+    for (index_t h : touched) std::memset(&state[h], 0, sizeof(EdgeState));
     touched.clear();
   }
+};
+
+// A vertex's new best path, mailed to the other thread of a parallel sweep when the vertex is a
+// pseudo-source with faces on both sides (each thread emits the vertex's fan over its own faces).
+struct VertexNews {
+  index_t v, label, face, origin;
+  double value, angle, sigma;
+};
+
+// A sweep by two threads: each propagates the windows on its own faces (per-half-edge state is
+// then never shared), keeps its own copy of the vertex distances (pruning with an upper bound
+// that may lag the other's is still exact) and mails windows that cross onto the other's faces.
+struct ParallelSweep {
+  std::vector<std::uint8_t> owner;  // per face: 0 or 1
+  std::vector<std::uint8_t> sides;  // per vertex: bit t set when thread t owns one of its faces
+  FrontExchange<Window, VertexNews> exchange;
 };
 
 }  // namespace
@@ -305,8 +329,11 @@ bool ExactGeodesicMesh::fan_is_open(index_t v) const {
   return half_edges[3 * f + corner_of(mesh, f, v)].twin < 0;
 }
 
-ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
-                            const ExactOptions& options) {
+namespace {
+
+// One thread's sweep: all of it (par == nullptr), or thread `me`'s part of a parallel one.
+ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources, const ExactOptions& options,
+                  ParallelSweep* par, int me) {
   const MeshConnectivity& m = em.mesh;
   const index_t n = m.n_vertices, nf = m.n_faces;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
@@ -337,11 +364,15 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     SweepScratch& s;
     ~Release() { s.end(); }
   } release{scratch};
-  std::vector<double>& apex_best = scratch.apex_best;
-  std::vector<double>& apex_point = scratch.apex_point;
 
   std::vector<Window> pool;
-  pool.reserve(4 * static_cast<std::size_t>(nf) + 16);
+  pool.reserve((par ? 2 : 4) * static_cast<std::size_t>(nf) + 16);
+  // A parallel sweep's mail: windows crossing onto the other thread's faces, and news of shared
+  // pseudo-sources (not sent while seeding, which both threads do alike, nor while applying news).
+  auto mine = [&](index_t f) { return par == nullptr || par->owner[f] == me; };
+  std::vector<Window> out_windows, in_windows;
+  std::vector<VertexNews> out_news, in_news;
+  bool seeding = true, applying_news = false;
   // (key, id): windows id >= 0, vertex events ~v. Keys never fall below the last popped one (a
   // child is farther than its parent, a vertex no nearer than the window that lit it), so a
   // monotone radix heap serves; keys come back as pushed (vertex events compare them with d).
@@ -380,7 +411,11 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       }
       d[v] = value;
       r.label[v] = label;
-      if (em.pseudo_source[v]) queue.push(value, ~static_cast<std::int64_t>(v));
+      if (em.pseudo_source[v]) {
+        queue.push(value, ~static_cast<std::int64_t>(v));
+        if (par && (par->sides[v] >> (1 - me) & 1) && !seeding && !applying_news)
+          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, in_angle[v], r.in_sigma[v]});
+      }
     }
   };
   auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0,
@@ -450,7 +485,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // Narrows w to where neither beats it; false when nothing is left.
   auto trim_by_recent = [&](Window& w) {
     const double margin = tol * em.scale;
-    const Recent* slots = &scratch.recent[kRecent * static_cast<std::size_t>(w.half_edge)];
+    const Recent* slots = scratch.touch(w.half_edge).recent;
     for (int k = 0; k < kRecent; ++k) {
       const Recent& u = slots[k];
       const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
@@ -471,10 +506,9 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
   };
   auto remember = [&](const Window& w) {
-    scratch.touch(w.half_edge);
-    std::uint8_t& next = scratch.recent_next[w.half_edge];
-    scratch.recent[kRecent * static_cast<std::size_t>(w.half_edge) + next] = {w.b0, w.b1, w.s, w.sigma};
-    next = static_cast<std::uint8_t>((next + 1) % kRecent);
+    EdgeState& e = scratch.state[w.half_edge];  // touched by trim_by_recent(w)
+    e.recent[e.recent_next] = {w.b0, w.b1, w.s, w.sigma};
+    e.recent_next = static_cast<std::uint8_t>((e.recent_next + 1) % kRecent);
   };
   constexpr int scan_cap = 2;
   auto push_window = [&](Window w) {
@@ -482,6 +516,10 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     if (!(w.b1 - w.b0 > tol * l)) return;
     double key = window_min(w);
     if (key - w.xi > R || dominated(w) || useless_for_targets(w, key)) return;
+    if (!mine(w.half_edge / 3)) {  // the other thread's face (seeds: it makes this window itself)
+      if (!seeding) out_windows.push_back(w);
+      return;
+    }
     if (approximate) {  // merge with waiting windows of this half-edge while the bound allows
       // The two most recent only (the list is newest first): neighbours on the front arrive together.
       for (bool merged = true; merged;) {
@@ -541,6 +579,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   // incoming path cannot reach straight (at least π away on both sides: the shadow), unless the
   // incoming direction is unknown (sources) or v joins several fans.
   auto emit_fan_face = [&](index_t f, int c, double beta0, double beta1) {
+    if (!mine(f)) return;  // the other thread emits over its faces
     const index_t hb = 3 * f + (c + 1) % 3;  // the edge opposite v: B -> C
     const ExactGeodesicMesh::HalfEdge& opp = em.half_edges[hb];
     if (opp.twin < 0) return;
@@ -646,8 +685,38 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   std::vector<double> fan_distance(n, kInf);  // the distance each pseudo-source fan was emitted at
   std::uint64_t pops = 0;
 
-  while (!queue.empty()) {
+  seeding = false;
+  // A parallel sweep: send what crossed over, take in what came (the received windows and news
+  // join this thread's queue, lifted to its last key where they are below it).
+  auto trade_mail = [&] {
+    par->exchange.post(1 - me, out_windows, out_news);
+    if (!par->exchange.collect(me, in_windows, in_news)) return;
+    applying_news = true;
+    for (const VertexNews& n : in_news) relax(n.v, n.value, n.label, n.face, n.angle, n.sigma, n.origin);
+    applying_news = false;
+    for (const Window& w : in_windows) push_window(w);
+    in_windows.clear(), in_news.clear();
+  };
+  std::uint32_t since_trade = 0;
+  for (;;) {
+    if (queue.empty()) {
+      if (par == nullptr) break;
+      trade_mail();
+      if (!queue.empty()) continue;
+      if (par->exchange.idle(me)) break;  // both threads done, or the other failed
+      continue;
+    }
     const auto [key, id] = queue.pop();
+    if (par && (++since_trade & 63) == 0) {
+      // Not too far ahead of the other thread: its windows may still prune ours.
+      par->exchange.publish(me, key);
+      trade_mail();
+      while (par->exchange.ahead(me, key) && !par->exchange.aborted()) {
+        std::this_thread::yield();
+        trade_mail();
+      }
+      if (par->exchange.aborted()) break;
+    }
 #if defined(__GNUC__)
     // The next window's record is a likely cache miss (the pool is reused in no order): start
     // loading it while this one is processed.
@@ -667,6 +736,7 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
       // Straight paths along the edges at v (the direction back to v is recorded at u).
       for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
         const index_t f = m.vertex_faces[k];
+        if (!mine(f)) continue;
         const int c = corner_of(m, f, v);
         const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
         const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
@@ -728,14 +798,15 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
     // Approximate mode: a merged window's straight line to C is not a real path, but the real
     // path bent where that line crosses the edge is at most ξ longer, so it sets the best at its
     // value + ξ (merged windows alone set none before: the rule then went idle at small ε).
-    const double best = apex_best[w.half_edge];
+    EdgeState& edge = scratch.state[w.half_edge];  // touched by remember(w)
+    const double best = edge.has_apex ? edge.apex_best : kInf;
     if (geometric >= best * (1 + 1e-12) + tol * em.scale) {
-      left_hi = std::min(left_hi, apex_point[w.half_edge]);
-      right_lo = std::max(right_lo, apex_point[w.half_edge]);
+      left_hi = std::min(left_hi, edge.apex_point);
+      right_lo = std::max(right_lo, edge.apex_point);
     } else if (xc >= w.b0 && xc <= w.b1 && geometric + w.xi < best) {
-      scratch.touch(w.half_edge);
-      apex_best[w.half_edge] = geometric + w.xi;
-      apex_point[w.half_edge] = xc;
+      edge.apex_best = geometric + w.xi;
+      edge.apex_point = xc;
+      edge.has_apex = 1;
     }
     // Children on A–C (rays entering at [b0, left_hi]) and C–B (rays entering at [right_lo, b1]).
     for (int side = 0; side < 2; ++side) {
@@ -770,6 +841,70 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
   for (index_t v = 0; v < n; ++v)
     if (d[v] > R) d[v] = kInf, r.label[v] = -1;
   return r;
+}
+
+// How far (in mean edge lengths) one thread of a parallel sweep may run ahead of the other.
+// (Measured on the macaque: 2–4 keep the windows within 1–3 % of one thread's; 16 adds 25 %.)
+constexpr double kLagEdges = 4;
+
+ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
+                           const ExactOptions& options) {
+  const MeshConnectivity& m = em.mesh;
+  const ExactSource& first = sources.front();
+  double point[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) point[k] += first.bary[i] * options.positions[3 * static_cast<std::size_t>(m.faces[3 * first.face + i]) + k];
+  ParallelSweep par{split_faces_around(m, options.positions, point, m.face_component[first.face]), std::vector<std::uint8_t>(m.n_vertices, 0),
+                    FrontExchange<Window, VertexNews>(kLagEdges * em.scale)};
+  for (index_t f = 0; f < m.n_faces; ++f)
+    for (int i = 0; i < 3; ++i) par.sides[m.faces[3 * f + i]] |= static_cast<std::uint8_t>(1u << par.owner[f]);
+  ExactResult part[2];
+  std::exception_ptr error[2];
+  auto run = [&](int t) {
+    try {
+      part[t] = sweep(em, sources, options, &par, t);
+    } catch (...) {
+      error[t] = std::current_exception();
+      par.exchange.abort();
+    }
+  };
+  {
+    std::thread helper(run, 1);
+    run(0);
+    helper.join();
+  }
+  for (const std::exception_ptr& e : error)
+    if (e) std::rethrow_exception(e);
+  // Each vertex takes the better of the two threads' paths.
+  ExactResult& r = part[0];
+  const ExactResult& o = part[1];
+  for (index_t v = 0; v < m.n_vertices; ++v)
+    if (o.distance[v] < r.distance[v]) {
+      r.distance[v] = o.distance[v], r.label[v] = o.label[v];
+      r.in_face[v] = o.in_face[v], r.in_angle[v] = o.in_angle[v];
+      r.in_sigma[v] = o.in_sigma[v], r.in_origin[v] = o.in_origin[v];
+    }
+  r.windows += o.windows;
+  r.threads = 2;
+  r.max_queue = std::max(r.max_queue, o.max_queue);
+  return r;
+}
+
+}  // namespace
+
+ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
+                            const ExactOptions& options) {
+  // Two threads serve full sweeps only: stopping at targets or a distance needs the global
+  // queue minimum, and window merging the windows waiting on each edge.
+  const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf) && options.epsilon == 0;
+  const bool valid_first = !sources.empty() && sources.front().face >= 0 && sources.front().face < em.mesh.n_faces;
+  if (options.threads >= 2 && full_sweep && valid_first && options.positions != nullptr) {
+    try {
+      return parallel_sweep(em, sources, options);
+    } catch (const std::system_error&) {  // no second thread to be had
+    }
+  }
+  return sweep(em, sources, options, nullptr, 0);
 }
 
 }  // namespace geodesia

@@ -22,13 +22,18 @@ struct ExactSource {
 struct ExactOptions {
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<index_t> targets;   // stop once their distances are final
-  const double* positions = nullptr;  // (n, 3) matching the edge lengths: prunes windows for targets
+  // (n, 3) matching the edge lengths: prunes windows for targets; splits the mesh for threads
+  const double* positions = nullptr;
   std::vector<double> target_upper;   // optional, per target: a known path length (upper bound)
   std::int64_t max_windows = 0;   // 0: 400 × n_faces; beyond, std::runtime_error (never hang)
   // > 0: the approximate mode — overlapping or abutting windows on one half-edge merge into one
   // with a virtual source (Surazhsky et al. 2005, §4) while their carried error bound ξ stays
   // ≤ epsilon/(1+epsilon) × the window's distance, so every result is within epsilon relative.
   double epsilon = 0;
+  // 2: a full sweep (no targets, no max_distance, exact) runs on two threads, each propagating
+  // the windows of one half of the mesh (split by a plane through the first source; positions
+  // needed). Same distances (to round-off: the windows that carry them may differ).
+  int threads = 1;
 };
 
 struct ExactResult {
@@ -37,6 +42,7 @@ struct ExactResult {
   std::int64_t windows = 0;      // windows propagated
   std::int64_t max_queue = 0;    // peak queue size
   std::int64_t merges = 0;       // window merges (approximate mode)
+  int threads = 1;               // threads that ran the sweep
   // Per vertex, how its shortest path arrives (for `exact_path`): the face and the direction back
   // along the path (angle in the frame of the face's half-edge leaving the vertex), the distance at
   // the path's last bend and that bend's vertex (-1: the source point).

@@ -9,9 +9,9 @@ path through the edge's endpoints) and the "one angle" rule at each face's apex.
 
 from __future__ import annotations
 
-from typing import Any
-
+import os
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -44,6 +44,12 @@ class ExactSolver:
     max_windows : int, optional
         Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
         numerical failure can never hang.
+    threads : {1, 2}, optional
+        Threads for a full sweep (no ``targets``, no ``max_distance``, ε = 0; the other queries
+        need one global queue). With 2, each thread propagates the windows of alternate wedges
+        of the mesh around the first source and mails the other the windows that cross over;
+        the distances are the same. Default: 2 when this process may use two or more cores and
+        the mesh has at least 5,000 faces, else 1.
 
     Notes
     -----
@@ -60,7 +66,8 @@ class ExactSolver:
     True
     """
 
-    def __init__(self, mesh: TriangleMesh, *, epsilon: float = 0.0, max_windows: int | None = None):
+    def __init__(self, mesh: TriangleMesh, *, epsilon: float = 0.0, max_windows: int | None = None,
+                 threads: int | None = None):
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"ExactSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         if not (isinstance(epsilon, (int, float, np.floating)) and 0 <= float(epsilon) < 1):
@@ -70,6 +77,11 @@ class ExactSolver:
             e = int(mesh.inconsistent_edges[0])
             raise InputError(f"ExactSolver: needs consistently oriented faces; edge {e} {mesh.edges[e].tolist()} is not")
         mesh.require_positive_edges("ExactSolver")
+        if threads is None:
+            threads = 2 if _usable_cores() >= 2 and mesh.n_faces >= 5000 else 1
+        if isinstance(threads, bool) or threads not in (1, 2):
+            raise InputError(f"ExactSolver: threads must be 1 or 2; got {threads!r}")
+        self.threads = int(threads)
         self.mesh = mesh
         self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths))
         if self._em.n_degenerate:
@@ -79,6 +91,7 @@ class ExactSolver:
         self.epsilon = float(epsilon)
         self.last_windows = 0
         self.last_merges = 0
+        self.last_threads = 0
         self._last = None
         self._graph = None
 
@@ -108,13 +121,16 @@ class ExactSolver:
         sp = _surface(self.mesh, pts, keep)
         try:
             positions, upper = self._target_bounds(pts, target_vertices)
-            dist, label, windows, _, *arrival, merges = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
+            if self.threads > 1 and not len(target_vertices):  # the positions split the mesh
+                positions = np.ascontiguousarray(self.mesh.vertices, dtype=np.float64)
+            dist, label, windows, _, *arrival, merges, used = self._em.run(sp[0], sp[1], sp[2], limit, target_vertices,
                                                                       self._max_windows, positions, upper,
-                                                                      self.epsilon)
+                                                                      self.epsilon, self.threads)
         except RuntimeError as exc:
             raise SolverError(f"{where}: {exc}") from None
         self.last_windows = int(windows)
         self.last_merges = int(merges)
+        self.last_threads = int(used)
         for v in lonely:
             dist[v] = 0.0
         self._last = (pts, dist.copy(), arrival)
@@ -174,7 +190,7 @@ class ExactSolver:
         here = SurfacePoints(np.array([f]), b[None])
         positions, upper = self._target_bounds(as_points(self.mesh, here, where), targets)
         try:
-            d_p, _, _, _, *arrival, _ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]),
+            d_p, _, _, _, *arrival, _, _ = self._em.run(np.array([f], np.int32), np.ascontiguousarray(b[None]),
                                                      np.zeros(1, np.int32), np.inf, targets, self._max_windows,
                                                      positions, upper, self.epsilon)
         except RuntimeError as exc:
@@ -245,6 +261,13 @@ class ExactSolver:
         if tail is not None:  # from the face-point source into its corner `via`
             faces, bary = np.concatenate([[tail[0]], faces]), np.vstack([tail[1], bary])
         return Path.on_surface(self.mesh, SurfacePoints(faces, bary))
+
+
+def _usable_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _surface(mesh: TriangleMesh, pts, keep: np.ndarray):
