@@ -12,9 +12,13 @@ pygeodesic/gdist/libigl segfault on truck.obj (non-manifold): it is not given to
 from __future__ import annotations
 
 import argparse
+import os
 import warnings
 
-import numpy as np
+# As in PEERS.md: no BLAS threads (their spin-wait after a numpy call takes a core from the
+# exact solver's second thread).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np  # noqa: E402
 
 import geodesia as gd
 from _common import default_source, load_quietly, machine, mesh_paths, timed_pair
@@ -30,6 +34,7 @@ def bench(name, mesh, repeat):
             print(f"{name:20s} skipped: non-manifold (geodesia raises MeshError; the peers segfault)")
             return
         solver = gd.ExactSolver(mesh)
+        single = gd.ExactSolver(mesh, threads=1)
     src = default_source(mesh)
     import pygeodesic.geodesic as geodesic
 
@@ -43,7 +48,12 @@ def bench(name, mesh, repeat):
     finite = np.isfinite(d_pyg) & (d_pyg < 1e30)
     diff = float(np.max(np.abs(d_ours[finite] - d_pyg[finite])) / np.max(d_pyg[finite]))
     parts = [f"{name:20s} {mesh.n_faces:7d} F", f"ours/pygeodesic {t_ours / t_pyg:5.2f}",
-             f"(ours {t_ours:.3f} s)", f"max rel diff {diff:.1e}", f"windows/face {solver.last_windows / mesh.n_faces:.0f}"]
+             f"(ours {t_ours:.3f} s, {solver.threads} thread(s))", f"max rel diff {diff:.1e}",
+             f"windows/face {solver.last_windows / mesh.n_faces:.0f}"]
+    if solver.threads > 1:  # the one-thread sweep against the same peer
+        t_one, t_pyg1, d_one, _ = timed_pair(lambda: single.distance(src), run_pyg, repeat)
+        diff1 = float(np.max(np.abs(d_one[finite] - d_pyg[finite])) / np.max(d_pyg[finite]))
+        parts.append(f"1 thread: ours/pygeodesic {t_one / t_pyg1:5.2f} (max rel diff {diff1:.1e})")
     try:
         import gdist
 

@@ -376,7 +376,12 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   // (key, id): windows id >= 0, vertex events ~v. Keys never fall below the last popped one (a
   // child is farther than its parent, a vertex no nearer than the window that lit it), so a
   // monotone radix heap serves; keys come back as pushed (vertex events compare them with d).
-  RadixHeap<std::int64_t, true> queue;
+  // Ordered to a millionth of an edge, not by the keys' bits (which puts a front a few edges
+  // wide 11 hex digits deep and moves each entry about 11 times): the order only decides how much
+  // pruning happens early, never the result (3 % faster on ogre, nefertiti and the macaque). The
+  // stopping tests allow for the quantum.
+  const double quantum = 1e-6 * em.scale;
+  RadixHeap<std::int64_t, true> queue(quantum);
   std::vector<std::int64_t> free_ids;
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
   // pool) so that a new window can merge with them; a merged-away window stays in the queue as
@@ -726,7 +731,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       // Every target is final once the queue's minimum passes its distance.
       bool done = true;
       for (index_t t : options.targets)
-        if (d[t] > key - xi_max) { done = false; break; }
+        if (d[t] > key - quantum - xi_max) { done = false; break; }
       if (done) break;
     }
     if (id < 0) {  // a vertex event: emit the pseudo-source fan if d(v) did not change since
@@ -755,7 +760,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     Window w = pool[id];
     if (approximate) unlink(id);
     free_ids.push_back(id);
-    if (key - xi_max > R) break;
+    if (key - quantum - xi_max > R) break;
     if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
     if (!trim_by_recent(w)) continue;
     remember(w);

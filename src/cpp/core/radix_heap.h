@@ -42,7 +42,11 @@ struct RadixEntry<Id, true> {
 template <class Id, bool KeepKeys = false>
 class RadixHeap {
  public:
-  RadixHeap() {
+  // quantum > 0 (KeepKeys only): keys are ordered by floor(key / quantum) instead of their bits.
+  // Keys a few quanta apart then differ in low digits only, and an entry moves about
+  // log16(spread / quantum) times instead of about 11 (keys within 1e-2 relative of each other);
+  // keys within one quantum come out in no particular order.
+  explicit RadixHeap(double quantum = 0) : inverse_quantum_(KeepKeys && quantum > 0 ? 1 / quantum : 0) {
     for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);
   }
 
@@ -50,7 +54,7 @@ class RadixHeap {
   std::size_t size() const { return size_; }
 
   void push(double key, Id id) {
-    std::uint64_t bits = to_bits(key);
+    std::uint64_t bits = inverse_quantum_ > 0 ? quantize(key) : to_bits(key);
     if (bits < last_) bits = last_;
     put(Entry(bits, key, id));
     ++size_;
@@ -81,6 +85,10 @@ class RadixHeap {
   static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257
   static constexpr int kWords = (kBuckets + 63) / 64;
 
+  std::uint64_t quantize(double key) const {
+    const double q = key * inverse_quantum_;
+    return q < 9.2e18 ? static_cast<std::uint64_t>(q) : std::uint64_t(9.2e18);  // inf and beyond: last
+  }
   static std::uint64_t to_bits(double key) {
     std::uint64_t b;
     std::memcpy(&b, &key, sizeof b);
@@ -142,6 +150,7 @@ class RadixHeap {
   std::uint64_t occupied_[kWords] = {};
   std::uint64_t last_ = 0;
   std::size_t size_ = 0;
+  double inverse_quantum_;
 };
 
 }  // namespace geodesia

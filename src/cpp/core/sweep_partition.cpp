@@ -8,27 +8,33 @@ namespace geodesia {
 namespace {
 
 constexpr int kRings = 8;
-// Wedges around the axis, alternately owned: 2 (a plane) left the macaque's windows 3:2 between
-// the threads; 6 splits them evenly, at the price of a longer cut (windows mailed across).
-constexpr int kWedges = 6;
 
+// Six 60° wedges around an axis, alternately owned (two — one plane — left the macaque's windows
+// 3:2 between the threads; six split them evenly, for a longer cut to mail windows across). Three
+// planes through the axis cut space into the wedges, and crossing a plane steps to a neighbouring
+// wedge: the wedge's parity is the parity of the sides, no angles needed.
 struct Wedges {
-  double u[3], v[3];  // an orthonormal frame of the plane orthogonal to the axis
+  double normal[3][3];
 
   explicit Wedges(const double axis[3]) {
-    double a[3], n = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-    for (int k = 0; k < 3; ++k) a[k] = axis[k] / n, u[k] = 0;
-    u[std::abs(a[0]) < 0.5 ? 0 : 1] = 1;
+    double a[3], u[3] = {0, 0, 0};
+    double n = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    for (int k = 0; k < 3; ++k) a[k] = axis[k] / n;
+    u[std::abs(a[0]) < 0.5 ? 0 : 1] = 1;  // (u, v): an orthonormal frame orthogonal to the axis
     const double ua = u[0] * a[0] + u[1] * a[1] + u[2] * a[2];
     for (int k = 0; k < 3; ++k) u[k] -= ua * a[k];
     n = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     for (double& x : u) x /= n;
-    v[0] = a[1] * u[2] - a[2] * u[1], v[1] = a[2] * u[0] - a[0] * u[2], v[2] = a[0] * u[1] - a[1] * u[0];
+    const double v[3] = {a[1] * u[2] - a[2] * u[1], a[2] * u[0] - a[0] * u[2], a[0] * u[1] - a[1] * u[0]};
+    for (int i = 0; i < 3; ++i) {  // normals at 0°, 60° and 120° in the (u, v) plane
+      const double c = std::cos(i * M_PI / 3), s = std::sin(i * M_PI / 3);
+      for (int k = 0; k < 3; ++k) normal[i][k] = c * u[k] + s * v[k];
+    }
   }
   std::uint8_t side(const double* p) const {
-    const double phi = std::atan2(p[0] * v[0] + p[1] * v[1] + p[2] * v[2], p[0] * u[0] + p[1] * u[1] + p[2] * u[2]);
-    const int w = std::min(kWedges - 1, static_cast<int>((phi + M_PI) / (2 * M_PI) * kWedges));
-    return static_cast<std::uint8_t>(w & 1);
+    int parity = 0;
+    for (const double* q : normal) parity ^= q[0] * p[0] + q[1] * p[1] + q[2] * p[2] > 0;
+    return static_cast<std::uint8_t>(parity);
   }
 };
 
