@@ -47,7 +47,8 @@ def _timed(fn):
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
 def test_two_threads_run_in_parallel():
     mesh = gd.examples.icosphere(5)
-    solvers = [gd.ExactSolver(mesh), gd.ExactSolver(mesh)]
+    # One thread each (a full sweep on this mesh would take two by default, both cores already).
+    solvers = [gd.ExactSolver(mesh, threads=1), gd.ExactSolver(mesh, threads=1)]
     serial = [s.distance(v) for s, v in zip(solvers, (0, 7))]
 
     def run_serial():
