@@ -85,16 +85,26 @@ def test_two_threads_equal_one_thread_on_shared_meshes(name):
             assert two.path_to(int(target)).length == pytest.approx(r2.distance[target], rel=1e-9)
 
 
-def test_local_queries_and_the_approximate_mode_take_one_thread_and_stay_right():
+def test_local_queries_take_one_thread_and_stay_right():
     m = gd.examples.icosphere(4)
     one, two = gd.ExactSolver(m, threads=1), gd.ExactSolver(m, threads=2)
     np.testing.assert_array_equal(two.distance(5, max_distance=0.8), one.distance(5, max_distance=0.8))
     assert two.last_threads == 1
     np.testing.assert_array_equal(two.distance(5, targets=[700])[700], one.distance(5, targets=[700])[700])
     assert two.last_threads == 1
-    fast1, fast2 = gd.ExactSolver(m, epsilon=1e-3, threads=1), gd.ExactSolver(m, epsilon=1e-3, threads=2)
-    np.testing.assert_array_equal(fast2.distance(5), fast1.distance(5))
-    assert fast2.last_threads == 1
+
+
+
+@pytest.mark.parametrize("eps", [1e-2, 1e-3])
+def test_the_approximate_mode_on_two_threads_keeps_its_bound(eps):
+    for m in (gd.examples.icosphere(4), gd.examples.torus(60, 30), gd.examples.plane_with_hole(36)):
+        exact = gd.ExactSolver(m, threads=1).distance(2)
+        fast = gd.ExactSolver(m, epsilon=eps, threads=2)
+        d = fast.distance(2)
+        assert fast.last_threads == 2 and fast.last_merges > 0
+        ok = exact > 0
+        assert np.max(np.abs(d[ok] - exact[ok]) / exact[ok]) <= eps
+        assert d[2] == 0
 
 
 def test_a_failing_thread_raises_for_both_and_never_hangs():

@@ -93,6 +93,8 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
         chunk = 64 if method == "heat" else max(1, min(64, -(-len(src) // (4 * workers))))
     if method == "heat" and options.get("backend", "auto") == "auto":  # batches: the fastest multi-RHS solves
         options = {**options, "backend": available_backends()[0]}
+    if method == "exact" and "threads" not in options and (workers > 1 or client is not None):
+        options = {**options, "threads": 1}  # the chunks already keep the cores busy
     blocks = [(k, src[k:k + chunk]) for k in range(0, len(src), chunk)]
     if client is not None:  # dask.distributed: one task per chunk, one solver per worker process
         from .scale_dask import dask_pairwise

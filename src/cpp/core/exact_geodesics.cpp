@@ -205,7 +205,7 @@ struct SweepScratch {
 // pseudo-source with faces on both sides (each thread emits the vertex's fan over its own faces).
 struct VertexNews {
   index_t v, label, face, origin;
-  double value, angle, sigma;
+  double value, angle, sigma, xi;
 };
 
 // A sweep by two threads: each propagates the windows on its own faces (per-half-edge state is
@@ -419,7 +419,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       if (em.pseudo_source[v]) {
         queue.push(value, ~static_cast<std::int64_t>(v));
         if (par && (par->sides[v] >> (1 - me) & 1) && !seeding && !applying_news)
-          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, in_angle[v], r.in_sigma[v]});
+          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, in_angle[v], r.in_sigma[v], xi});
       }
     }
   };
@@ -697,7 +697,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     par->exchange.post(1 - me, out_windows, out_news);
     if (!par->exchange.collect(me, in_windows, in_news)) return;
     applying_news = true;
-    for (const VertexNews& n : in_news) relax(n.v, n.value, n.label, n.face, n.angle, n.sigma, n.origin);
+    for (const VertexNews& n : in_news) relax(n.v, n.value, n.label, n.face, n.angle, n.sigma, n.origin, n.xi);
     applying_news = false;
     for (const Window& w : in_windows) push_window(w);
     in_windows.clear(), in_news.clear();
@@ -890,6 +890,7 @@ ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactS
       r.in_sigma[v] = o.in_sigma[v], r.in_origin[v] = o.in_origin[v];
     }
   r.windows += o.windows;
+  r.merges += o.merges;
   r.threads = 2;
   r.max_queue = std::max(r.max_queue, o.max_queue);
   return r;
@@ -899,9 +900,9 @@ ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactS
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
                             const ExactOptions& options) {
-  // Two threads serve full sweeps only: stopping at targets or a distance needs the global
-  // queue minimum, and window merging the windows waiting on each edge.
-  const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf) && options.epsilon == 0;
+  // Two threads serve full sweeps only: stopping at targets or a distance needs the global queue
+  // minimum. (Window merging works per thread: the windows waiting on an edge are its owner's.)
+  const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf);
   const bool valid_first = !sources.empty() && sources.front().face >= 0 && sources.front().face < em.mesh.n_faces;
   if (options.threads >= 2 && full_sweep && valid_first && options.positions != nullptr) {
     try {

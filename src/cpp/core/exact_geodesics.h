@@ -30,7 +30,7 @@ struct ExactOptions {
   // with a virtual source (Surazhsky et al. 2005, §4) while their carried error bound ξ stays
   // ≤ epsilon/(1+epsilon) × the window's distance, so every result is within epsilon relative.
   double epsilon = 0;
-  // 2: a full sweep (no targets, no max_distance, exact) runs on two threads, each propagating
+  // 2: a full sweep (no targets, no max_distance) runs on two threads, each propagating
   // the windows of one half of the mesh (split by a plane through the first source; positions
   // needed). Same distances (to round-off: the windows that carry them may differ).
   int threads = 1;

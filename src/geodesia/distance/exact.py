@@ -45,11 +45,12 @@ class ExactSolver:
         Safety cap on propagated windows (default 400 × n_faces): beyond it `SolverError`, so a
         numerical failure can never hang.
     threads : {1, 2}, optional
-        Threads for a full sweep (no ``targets``, no ``max_distance``, ε = 0; the other queries
-        need one global queue). With 2, each thread propagates the windows of alternate wedges
-        of the mesh around the first source and mails the other the windows that cross over;
-        the distances are the same. Default: 2 when this process may use two or more cores and
-        the mesh has at least 5,000 faces, else 1.
+        Threads for a full sweep (no ``targets``, no ``max_distance``: those stop on one global
+        queue's minimum). With 2, each thread propagates the windows of alternate wedges of the
+        mesh around the first source and mails the other the windows that cross over; the
+        distances are the same (the approximate mode keeps its bound). Default: 2 when this
+        process may use two or more cores and the mesh has at least 5,000 faces, else 1.
+        ``solver.last_threads`` tells what the last query used.
 
     Notes
     -----
