@@ -260,7 +260,8 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
         }();
         n_degenerate += folded;
       }
-      half_edges[h] = {-1, l, cx, flat ? 0.0 : std::sqrt(cy2), flat};
+      half_edges[h] = {l, cx, flat ? 0.0 : std::sqrt(cy2), -1,
+                       {m.faces[h], m.faces[3 * f + (i + 1) % 3], m.faces[3 * f + (i + 2) % 3]}, flat};
       const index_t e = m.face_edges[h];
       if (first[e] < 0) {
         first[e] = h;
@@ -390,7 +391,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   std::vector<std::int64_t> pending_head(approximate ? em.half_edges.size() : 0, -1), pending_next, pending_prev;
   std::vector<char> alive;
 
-  auto vertex_of = [&](index_t h, int k) { return m.faces[h - h % 3 + (h % 3 + k) % 3]; };  // k: 0 A, 1 B, 2 C
+  auto vertex_of = [&](index_t h, int k) { return em.half_edges[h].vertex[k]; };  // k: 0 A, 1 B, 2 C
   // Where each vertex's best path came from: a face and the direction back along the path, as an
   // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
   // With the distance σ at the path's last bend (`in_sigma`) and that bend's vertex (`in_origin`,

@@ -57,9 +57,10 @@ class ExactGeodesicMesh {
   ExactGeodesicMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths);
 
   struct HalfEdge {
-    index_t twin;        // -1 on the boundary
     double length;       // |AB|
     double cx, cy;       // apex C in the frame A = (0, 0), B = (length, 0), face at y > 0
+    index_t twin;        // -1 on the boundary
+    index_t vertex[3];   // A, B, C (here, not only in the face list: a window reads one record)
     bool degenerate;     // a zero-area face: windows do not cross it
   };
   const MeshConnectivity& mesh;
