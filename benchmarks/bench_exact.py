@@ -39,7 +39,15 @@ def bench(name, mesh, repeat):
     import pygeodesic.geodesic as geodesic
 
     algo = geodesic.PyGeodesicAlgorithmExact(v, f)
-    run_pyg = lambda: np.asarray(algo.geodesicDistances(np.array([src], np.int32), None)[0])  # noqa: E731
+    # pygeodesic is asked for the source's component only: for vertices it cannot reach it
+    # returns garbage source indices, which numpy now and then refuses to convert (ogre:
+    # OverflowError, depending on what the heap held before). The sweep is the same.
+    reach = np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
+
+    def run_pyg():
+        out = np.full(mesh.n_vertices, np.inf)
+        out[reach] = algo.geodesicDistances(np.array([src], np.int32), reach)[0]
+        return out
     try:
         t_ours, t_pyg, d_ours, d_pyg = timed_pair(lambda: solver.distance(src), run_pyg, repeat)
     except Exception as exc:  # noqa: BLE001 - report a peer failure and go on
