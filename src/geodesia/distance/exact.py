@@ -49,7 +49,8 @@ class ExactSolver:
         queue's minimum). With 2, each thread propagates the windows of alternate wedges of the
         mesh around the first source and mails the other the windows that cross over; the
         distances are the same (the approximate mode keeps its bound). Default: 2 when this
-        process may use two or more cores and the mesh has at least 5,000 faces, else 1.
+        process may use two or more cores and the mesh has at least 10,000 faces (below, a sweep
+        takes a few ms and two threads gain nothing), else 1.
         ``solver.last_threads`` tells what the last query used.
 
     Notes
@@ -79,7 +80,7 @@ class ExactSolver:
             raise InputError(f"ExactSolver: needs consistently oriented faces; edge {e} {mesh.edges[e].tolist()} is not")
         mesh.require_positive_edges("ExactSolver")
         if threads is None:
-            threads = 2 if _usable_cores() >= 2 and mesh.n_faces >= 5000 else 1
+            threads = 2 if _usable_cores() >= 2 and mesh.n_faces >= 10_000 else 1
         if isinstance(threads, bool) or threads not in (1, 2):
             raise InputError(f"ExactSolver: threads must be 1 or 2; got {threads!r}")
         self.threads = int(threads)
