@@ -7,12 +7,17 @@ pygeodesic/gdist/libigl segfault on truck.obj (non-manifold): it is not given to
 
     python benchmarks/bench_exact.py                 # every mesh in ../shared/meshes
     python benchmarks/bench_exact.py --smoke         # a small built-in mesh (CI)
+
+Peak memory as in PEERS.md: each solver in a fresh process, its peak resident memory (VmHWM)
+minus the resident memory just before it is built (so it includes its own copy of the mesh).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
 import warnings
 
 # As in PEERS.md: no BLAS threads (their spin-wait after a numpy call takes a core from the
@@ -98,12 +103,53 @@ def bench(name, mesh, repeat):
     print(f"{'':20s} approximate: " + "; ".join(approx))
 
 
+def _resident_kib(field: str) -> float:
+    with open("/proc/self/status") as status:
+        for line in status:
+            if line.startswith(field + ":"):
+                return float(line.split()[1])
+    raise OSError(f"no {field} in /proc/self/status")
+
+
+def memory_child(which: str, path: str) -> None:
+    """One solver's build and sweep in this (fresh) process: prints its peak memory in MiB."""
+    v, f = clean(load_quietly(path))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        mesh = gd.TriangleMesh(v, f)
+        src = default_source(mesh)
+        before = _resident_kib("VmRSS")
+        if which == "pygeodesic":
+            import pygeodesic.geodesic as geodesic
+
+            reach = np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
+            geodesic.PyGeodesicAlgorithmExact(v, f).geodesicDistances(np.array([src], np.int32), reach)
+        else:
+            gd.ExactSolver(mesh, threads=int(which)).distance(src)
+    print((_resident_kib("VmHWM") - before) / 1024)
+
+
+def peak_memory(path) -> str:
+    """Peak MiB of ours (two threads, one) and pygeodesic, each in a fresh process."""
+    out = {}
+    for which in ("2", "1", "pygeodesic"):
+        run = subprocess.run([sys.executable, __file__, "--memory-child", which, str(path)], capture_output=True, text=True)
+        out[which] = float(run.stdout.split()[-1]) if run.returncode == 0 and run.stdout.split() else float("nan")
+    return (f"peak memory MiB: ours {out['2']:.0f} (1 thread {out['1']:.0f}), pygeodesic {out['pygeodesic']:.0f}, "
+            f"ratio {out['2'] / out['pygeodesic']:.2f}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("meshes", nargs="*")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--smoke", action="store_true")
+    parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory processes")
+    parser.add_argument("--memory-child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.memory_child:
+        memory_child(*args.memory_child)
+        return
     print(machine())
     if args.smoke:
         bench("icosphere(4)", gd.examples.icosphere(4), 1)
@@ -111,6 +157,8 @@ def main():
     for path in mesh_paths(args.meshes):
         mesh = load_quietly(path)
         bench(path.name, mesh, args.repeat)
+        if not args.no_memory and mesh.is_edge_manifold and mesh.is_consistently_oriented:
+            print(f"{'':20s} {peak_memory(path)}")
 
 
 if __name__ == "__main__":

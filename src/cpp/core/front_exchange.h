@@ -56,8 +56,9 @@ class FrontExchange {
     return finished_ || aborted_.load();
   }
 
-  // Thread `me` works at `key`; true while it is more than `lag` ahead of the other thread.
+  // Thread `me` works at `key` now.
   void publish(int me, double key) { fronts_[me].key.store(key, std::memory_order_relaxed); }
+  // Whether `key` is more than `lag` ahead of the other thread's published front.
   bool ahead(int me, double key) const { return key > fronts_[1 - me].key.load(std::memory_order_relaxed) + lag_; }
 
   void abort() {
