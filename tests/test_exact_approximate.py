@@ -38,11 +38,11 @@ def test_within_epsilon_of_exact_on_examples(make):
 
 def test_merging_happens_and_cuts_windows():
     m = gd.examples.icosphere(5)
-    exact = gd.ExactSolver(m)
+    exact = gd.ExactSolver(m, threads=1)  # one thread: window counts are then deterministic
     d_star = exact.distance(0)
     counts = []
     for eps in EPSILONS:
-        s = gd.ExactSolver(m, epsilon=eps)
+        s = gd.ExactSolver(m, epsilon=eps, threads=1)
         assert relative_error(s.distance(0), d_star) <= eps
         assert s.last_merges > 0
         counts.append(s.last_windows)
