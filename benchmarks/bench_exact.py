@@ -30,6 +30,13 @@ from _common import default_source, load_quietly, machine, mesh_paths, timed_pai
 from bench_heat import clean
 
 
+def source_component(mesh, src) -> np.ndarray:
+    """The vertices pygeodesic is asked for: on vertices it cannot reach it returns garbage
+    indices, which numpy now and then refuses to convert (ogre: OverflowError, depending on what
+    the heap held before). The sweep is the same."""
+    return np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
+
+
 def bench(name, mesh, repeat):
     v, f = clean(mesh)
     with warnings.catch_warnings():
@@ -44,10 +51,7 @@ def bench(name, mesh, repeat):
     import pygeodesic.geodesic as geodesic
 
     algo = geodesic.PyGeodesicAlgorithmExact(v, f)
-    # pygeodesic is asked for the source's component only: for vertices it cannot reach it
-    # returns garbage source indices, which numpy now and then refuses to convert (ogre:
-    # OverflowError, depending on what the heap held before). The sweep is the same.
-    reach = np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
+    reach = source_component(mesh, src)
 
     def run_pyg():
         out = np.full(mesh.n_vertices, np.inf)
@@ -122,8 +126,8 @@ def memory_child(which: str, path: str) -> None:
         if which == "pygeodesic":
             import pygeodesic.geodesic as geodesic
 
-            reach = np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
-            geodesic.PyGeodesicAlgorithmExact(v, f).geodesicDistances(np.array([src], np.int32), reach)
+            geodesic.PyGeodesicAlgorithmExact(v, f).geodesicDistances(np.array([src], np.int32),
+                                                                     source_component(mesh, src))
         else:
             gd.ExactSolver(mesh, threads=int(which)).distance(src)
     print((_resident_kib("VmHWM") - before) / 1024)

@@ -657,13 +657,10 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   };
 
   // Seeds: exact distances at the source faces' corners, then windows.
-  for (const ExactSource& s : sources) {
-    GEODESIA_REQUIRE(s.face >= 0 && s.face < nf, "source face " << s.face << " is out of range");
+  for (const ExactSource& s : sources) {  // checked by exact_geodesics
     int corner = -1;
-    for (int i = 0; i < 3; ++i) {
-      GEODESIA_REQUIRE(std::isfinite(s.bary[i]) && s.bary[i] >= -1e-12, "source barycentric is invalid");
+    for (int i = 0; i < 3; ++i)
       if (s.bary[i] > 1 - 1e-12) corner = i;
-    }
     if (corner >= 0) {
       relax(m.faces[3 * s.face + corner], 0.0, s.label);  // a vertex: its fan is emitted as a pseudo-source
       const index_t v = m.faces[3 * s.face + corner];
@@ -874,11 +871,14 @@ ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactS
       par.exchange.abort();
     }
   };
-  {
-    std::thread helper(run, 1);
-    run(0);
-    helper.join();
+  std::thread helper;
+  try {
+    helper = std::thread(run, 1);
+  } catch (const std::system_error&) {  // no second thread to be had: one does it all
+    return sweep(em, sources, options, nullptr, 0);
   }
+  run(0);
+  helper.join();
   for (const std::exception_ptr& e : error)
     if (e) std::rethrow_exception(e);
   // Each vertex takes the better of the two threads' paths.
@@ -903,14 +903,13 @@ ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<Exact
                             const ExactOptions& options) {
   // Two threads serve full sweeps only: stopping at targets or a distance needs the global queue
   // minimum. (Window merging works per thread: the windows waiting on an edge are its owner's.)
-  const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf);
-  const bool valid_first = !sources.empty() && sources.front().face >= 0 && sources.front().face < em.mesh.n_faces;
-  if (options.threads >= 2 && full_sweep && valid_first && options.positions != nullptr) {
-    try {
-      return parallel_sweep(em, sources, options);
-    } catch (const std::system_error&) {  // no second thread to be had
-    }
+  for (const ExactSource& s : sources) {
+    GEODESIA_REQUIRE(s.face >= 0 && s.face < em.mesh.n_faces, "source face " << s.face << " is out of range");
+    for (double b : s.bary) GEODESIA_REQUIRE(std::isfinite(b) && b >= -1e-12, "source barycentric is invalid");
   }
+  const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf);
+  if (options.threads >= 2 && full_sweep && !sources.empty() && options.positions != nullptr)
+    return parallel_sweep(em, sources, options);
   return sweep(em, sources, options, nullptr, 0);
 }
 
