@@ -214,6 +214,10 @@ struct VertexNews {
 struct ParallelSweep {
   std::vector<std::uint8_t> owner;  // per face: 0 or 1
   std::vector<std::uint8_t> sides;  // per vertex: bit t set when thread t owns one of its faces
+  // Per face, its rank among its owner's faces: each thread's per-half-edge records cover its
+  // own faces only, densely (indexed by half-edge, both would touch pages all over the mesh).
+  std::vector<index_t> rank;
+  index_t owned[2] = {0, 0};
   FrontExchange<Window, VertexNews> exchange;
 };
 
@@ -360,7 +364,9 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   thread_local SweepScratch kept;
   SweepScratch fresh;  // a nested sweep on this thread (none today) must not share `kept`
   SweepScratch& scratch = kept.in_use ? fresh : kept;
-  scratch.begin(em.half_edges.size());
+  scratch.begin(par ? 3 * static_cast<std::size_t>(par->owned[me]) : em.half_edges.size());
+  // The record of half-edge h (of this thread's faces).
+  auto record = [&](index_t h) -> index_t { return par ? 3 * par->rank[h / 3] + h % 3 : h; };
   struct Release {
     SweepScratch& s;
     ~Release() { s.end(); }
@@ -491,7 +497,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   // Narrows w to where neither beats it; false when nothing is left.
   auto trim_by_recent = [&](Window& w) {
     const double margin = tol * em.scale;
-    const Recent* slots = scratch.touch(w.half_edge).recent;
+    const Recent* slots = scratch.touch(record(w.half_edge)).recent;
     for (int k = 0; k < kRecent; ++k) {
       const Recent& u = slots[k];
       const double lo = std::max(w.b0, u.b0), hi = std::min(w.b1, u.b1);
@@ -512,7 +518,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     return w.b1 - w.b0 > tol * em.half_edges[w.half_edge].length;
   };
   auto remember = [&](const Window& w) {
-    EdgeState& e = scratch.state[w.half_edge];  // touched by trim_by_recent(w)
+    EdgeState& e = scratch.state[record(w.half_edge)];  // touched by trim_by_recent(w)
     e.recent[e.recent_next] = {w.b0, w.b1, w.s, w.sigma};
     e.recent_next = static_cast<std::uint8_t>((e.recent_next + 1) % kRecent);
   };
@@ -801,7 +807,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     // Approximate mode: a merged window's straight line to C is not a real path, but the real
     // path bent where that line crosses the edge is at most ξ longer, so it sets the best at its
     // value + ξ (merged windows alone set none before: the rule then went idle at small ε).
-    EdgeState& edge = scratch.state[w.half_edge];  // touched by remember(w)
+    EdgeState& edge = scratch.state[record(w.half_edge)];  // touched by remember(w)
     const double best = edge.has_apex ? edge.apex_best : kInf;
     if (geometric >= best * (1 + 1e-12) + tol * em.scale) {
       left_hi = std::min(left_hi, edge.apex_point);
@@ -858,9 +864,11 @@ ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactS
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) point[k] += first.bary[i] * options.positions[3 * static_cast<std::size_t>(m.faces[3 * first.face + i]) + k];
   ParallelSweep par{split_faces_around(m, options.positions, point, m.face_component[first.face]), std::vector<std::uint8_t>(m.n_vertices, 0),
-                    FrontExchange<Window, VertexNews>(kLagEdges * em.scale)};
-  for (index_t f = 0; f < m.n_faces; ++f)
+                    std::vector<index_t>(m.n_faces), {0, 0}, FrontExchange<Window, VertexNews>(kLagEdges * em.scale)};
+  for (index_t f = 0; f < m.n_faces; ++f) {
+    par.rank[f] = par.owned[par.owner[f]]++;
     for (int i = 0; i < 3; ++i) par.sides[m.faces[3 * f + i]] |= static_cast<std::uint8_t>(1u << par.owner[f]);
+  }
   ExactResult part[2];
   std::exception_ptr error[2];
   auto run = [&](int t) {
