@@ -11,21 +11,20 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Solve Σ c_k (u − w_k)² = rhs over the causal subset: sort w ascending and add terms while the
-// solution exceeds the next w (Rouy–Tourin). Returns inf if no term is available.
+// Solve Σ c_k (u − w_k)² = W² over the causal subset (Rouy–Tourin): supports in increasing
+// order, each added while the solution exceeds it. w[k] = inf: no support on axis k; w must
+// hold at least one finite value. r[k] = 1 / √c[k] gives the one-support solution without a root.
 template <int D>
-double causal_solve(double* w, double* c, int n, double rhs) {
-  for (int i = 1; i < n; ++i)  // insertion sort by w (n ≤ D)
-    for (int j = i; j > 0 && w[j] < w[j - 1]; --j) std::swap(w[j], w[j - 1]), std::swap(c[j], c[j - 1]);
-  double a = 0, b = 0, g = 0, u = kInf;
-  for (int m = 0; m < n; ++m) {
-    if (!std::isfinite(w[m])) break;
-    if (m > 0 && u <= w[m]) break;  // the next support is not upwind of the solution
-    a += c[m];
-    b += c[m] * w[m];
-    g += c[m] * w[m] * w[m];
-    const double disc = b * b - a * (g - rhs);
-    u = (b + std::sqrt(std::max(disc, 0.0))) / a;  // Δ < 0 only by round-off here
+inline double causal_solve(double* w, double* c, double* r, double W) {
+  for (int a = 1; a < D; ++a)  // sort by w
+    for (int b = a; b > 0 && w[b] < w[b - 1]; --b)
+      std::swap(w[b], w[b - 1]), std::swap(c[b], c[b - 1]), std::swap(r[b], r[b - 1]);
+  double u = w[0] + W * r[0];
+  double a = c[0], b = c[0] * w[0], g = b * w[0];
+  for (int m = 1; m < D && u > w[m]; ++m) {
+    a += c[m], b += c[m] * w[m], g += c[m] * w[m] * w[m];
+    const double disc = b * b - a * (g - W * W);
+    u = (b + std::sqrt(std::max(disc, 0.0))) / a;  // Δ < 0 only by round-off
   }
   return u;
 }
@@ -155,8 +154,7 @@ class Marcher {
   template <bool Interior>
   double second_order(std::int64_t i, const std::int64_t* x, double first) {
     if (o_.factored) return factored_second_order(i, x, first);
-    double w[D], c[D];
-    int m = 0;
+    double w[D], c[D], r[D];
     double max_support = -kInf;
     for (int k = 0; k < D; ++k) {
       double v1 = kInf, v2 = kInf;
@@ -170,17 +168,15 @@ class Marcher {
           if (far <= v1) v2 = far;
         }
       }
-      if (!std::isfinite(v1)) continue;
       if (std::isfinite(v2)) {
-        w[m] = (4 * v1 - v2) / 3, c[m] = 2.25 * c_[k];
+        w[k] = (4 * v1 - v2) / 3, c[k] = 2.25 * c_[k], r[k] = h_[k] / 1.5;
       } else {
-        w[m] = v1, c[m] = c_[k];
+        w[k] = v1, c[k] = c_[k], r[k] = h_[k];
       }
-      max_support = std::max(max_support, v1);
-      ++m;
+      if (std::isfinite(v1)) max_support = std::max(max_support, v1);
     }
-    if (!m) return first;
-    const double u = causal_solve<D>(w, c, m, W(i) * W(i));
+    if (!std::isfinite(max_support)) return first;
+    const double u = causal_solve<D>(w, c, r, W(i));
     if (!std::isfinite(u) || u < max_support - 1e-12 * std::abs(u)) {
       ++result_.second_order_fallbacks;
       return first;
@@ -413,7 +409,7 @@ class Marcher {
   std::vector<std::uint8_t> flags_;
   std::vector<std::int32_t> label_;
   bool track_labels_ = false;
-  RadixHeap<std::int32_t> heap_;  // a node is pushed again when its value drops; stale entries are skipped
+  RadixHeap<std::int32_t, false, 8> heap_;  // a node is pushed again when its value drops; stale entries are skipped
   std::int64_t target_[3] = {0, 0, 0};
   double w_min_ = 1;
   std::vector<std::uint8_t> is_target_;

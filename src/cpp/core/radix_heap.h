@@ -1,11 +1,11 @@
 // A radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) for non-negative double keys: a monotone
 // priority queue — every key pushed must be >= the last key popped (Dijkstra-like fronts).
 //
-// Keys are compared by their IEEE bit patterns (monotone for doubles >= 0), read as 16 digits
-// of 4 bits. An entry waits in the bucket (L, v): L the highest digit where it differs from the
-// last popped key, v its own digit there. Every key in a lower bucket is smaller, so a pop takes
+// Keys are compared by their IEEE bit patterns (monotone for doubles >= 0), read as digits of
+// DigitBits bits. An entry waits in the bucket (L, v): L the highest digit where it differs
+// from the last popped key, v its own digit there. Every key in a lower bucket is smaller, so a pop takes
 // the lowest non-empty bucket and spreads it over the buckets below, around its smallest key.
-// Pushes are appends and an entry moves about (key spread) / 4 bits times: far cheaper than
+// Pushes are appends and an entry moves about log(bucket size) / DigitBits times: far cheaper than
 // sifting a comparison heap with thousands of entries, and no scattered position updates.
 // No decrease-key: callers push again and skip stale entries when they come out. A key pushed
 // below the last popped one (round-off in a causal update) is ordered as if equal to it and
@@ -39,7 +39,9 @@ struct RadixEntry<Id, true> {
   double key() const { return pushed; }
 };
 
-template <class Id, bool KeepKeys = false>
+// DigitBits: wider digits mean fewer moves per entry but more buckets to scan (8 suits grid
+// fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows).
+template <class Id, bool KeepKeys = false, int DigitBits = 4>
 class RadixHeap {
  public:
   // quantum > 0 (KeepKeys only): keys are ordered by floor(key / quantum) instead of their bits.
@@ -81,8 +83,8 @@ class RadixHeap {
 
  private:
   using Entry = RadixEntry<Id, KeepKeys>;
-  static constexpr int kDigitBits = 4;
-  static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257
+  static constexpr int kDigitBits = DigitBits;
+  static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257 for 4-bit digits
   static constexpr int kWords = (kBuckets + 63) / 64;
 
   std::uint64_t quantize(double key) const {
