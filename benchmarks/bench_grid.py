@@ -1,7 +1,7 @@
 """Grid Fast Marching: geodesia vs scikit-fmm in the same run (2D 1024², 3D 128³), and the
 Riemannian (anisotropic) scheme vs our isotropic one (scikit-fmm has no metrics).
 
-Point source at the centre: scikit-fmm needs a level set, so it gets phi = |x − p| − r (a small
+Point source near the centre (off the grid's symmetries): scikit-fmm needs a level set, so it gets phi = |x − p| − r (a small
 disc of radius r = 2 cells, the usual workaround for its missing point sources) and we give it the
 same disc's boundary distances by passing the disc centre as our point seed; errors against the
 exact Euclidean distance beyond the disc. Travel times with a smooth random speed: the error
@@ -27,20 +27,28 @@ def euclid(shape, seed):
     return np.sqrt(sum((g - s) ** 2 for g, s in zip(grids, seed)))
 
 
-def bench_distance(shape, order, repeat):
+def generic_seed(shape):
+    """Near the centre, off every symmetry of the grid: a seed on a diagonal (equal offsets)
+    makes mirror nodes tie exactly, which flatters any priority queue."""
+    return tuple(n / 2 + off for n, off in zip(shape, (0.3, -0.45, 0.17)))
+
+
+def bench_distance(shape, order, repeat, seed_radius=3.0):
     import skfmm
 
-    seed = tuple(n / 2 + 0.3 for n in shape)
+    seed = generic_seed(shape)
     truth = euclid(shape, seed)
     r = 2.0
     phi = truth - r
-    t_ours, t_sk, ours, theirs = timed_pair(lambda: gd.grid.distance([seed], shape, order=order),
-                                           lambda: skfmm.distance(phi, dx=1.0, order=order), repeat)
+    t_ours, t_sk, ours, theirs = timed_pair(
+        lambda: gd.grid.distance([seed], shape, order=order, seed_radius=seed_radius),
+        lambda: skfmm.distance(phi, dx=1.0, order=order), repeat)
     far = truth > r + 2
     e_ours = np.abs(ours - truth)[far].mean()
     e_sk = np.abs((theirs + r) - truth)[far].mean()
     n = np.prod(shape)
-    print(f"distance {'x'.join(map(str, shape)):>11s} order {order}: ours/scikit-fmm {t_ours / t_sk:.2f} "
+    radius = "" if seed_radius == 3.0 else f" (seed_radius={seed_radius:g})"
+    print(f"distance {'x'.join(map(str, shape)):>11s} order {order}{radius}: ours/scikit-fmm {t_ours / t_sk:.2f} "
           f"({n / t_ours / 1e6:.1f} vs {n / t_sk / 1e6:.1f} M points/s); mean error ours {e_ours:.2e}, scikit-fmm {e_sk:.2e}")
 
 
@@ -50,7 +58,7 @@ def bench_travel_time(shape, order, repeat):
     rng = np.random.default_rng(0)
     speed = 1.0 + 0.5 * ndi.gaussian_filter(rng.normal(size=shape), sigma=max(shape) / 16)
     speed = np.clip(speed / speed.std() * 0.25 + 1.0, 0.3, None) if speed.std() > 0 else speed
-    seed = tuple(n / 2 + 0.3 for n in shape)
+    seed = generic_seed(shape)
     r = 2.0
     phi = euclid(shape, seed) - r
     t_ours, t_sk, ours, theirs = timed_pair(lambda: gd.grid.distance([seed], shape, speed=speed, order=order),
@@ -106,6 +114,9 @@ def main():
     for shape in shapes:
         for order in (1, 2):
             bench_distance(shape, order, 1 if args.smoke else args.repeat)
+        # scikit-fmm starts from exact values on both sides of the disc (to about 3 cells from
+        # the centre); a 4-cell exact ball gives our second-order scheme the smaller error.
+        bench_distance(shape, 2, 1 if args.smoke else args.repeat, seed_radius=4.0)
         bench_travel_time(shape, 2, 1 if args.smoke else args.repeat)
     for shape in [(129, 129)] if args.smoke else [(512, 512), (96, 96, 96)]:
         bench_anisotropic(shape, 1 if args.smoke else args.repeat)
