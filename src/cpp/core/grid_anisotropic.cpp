@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "indexed_heap.h"
+#include "radix_heap.h"
 #include "require.h"
 
 namespace geodesia {
@@ -257,10 +257,13 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     }
   }
 
-  r.distance.assign(n, kInf);
+  // One double per node: the accepted value (≥ 0) or the negated tentative one (−inf: far).
+  // A tentative −0.0 (a seed exactly on a node) reads as 0: it is frozen, so that is final.
+  std::vector<double> value(static_cast<std::size_t>(n), -kInf);
   r.label.assign(n, -1);
-  std::vector<std::uint8_t> state(n, 0), frozen(n, 0);
-  IndexedHeap<std::int32_t> heap(static_cast<std::size_t>(n));
+  constexpr std::uint8_t kComputed = 1, kFrozen = 2, kDeferred = 4;  // kDeferred: see `update`
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(n), 0);
+  RadixHeap<std::int32_t, false, 8> heap;  // stale entries are skipped when they come out
   auto hnorm = [&](std::int64_t i, const double* v) {  // ‖v‖ in H at node i (physical units)
     const double* H = tensor(i);
     double s = 0;
@@ -294,9 +297,9 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
           const double node[3] = {double(i0), double(i1), double(i2)};
           if (o.mask && segment_blocked(s.position, node)) continue;  // not in straight sight of the seed
           const double u = 0.5 * (hnorm(near, delta) + hnorm(q, delta));
-          if (u < r.distance[q] && u <= o.max_distance) {
-            r.distance[q] = u, r.label[q] = s.label, frozen[q] = 1, state[q] = 1;
-            heap.push_or_decrease(static_cast<std::int32_t>(q), u);
+          if (u < -value[q] && u <= o.max_distance) {
+            value[q] = -u, r.label[q] = s.label, flags[q] = kFrozen;
+            heap.push(u, static_cast<std::int32_t>(q));
           }
         }
   }
@@ -310,20 +313,30 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       is_target[t] = 1;
     }
   }
+  // A node whose stencil neighbour waits in the queue with a smaller key is updated again, to a
+  // value no larger, when that neighbour is accepted (it comes first and visits the node), so
+  // its push is deferred until then: most nodes are pushed once, not once per accepted
+  // neighbour.
   auto update = [&](std::int64_t x) {
     double v[6], w[6];
     std::int32_t lab = -1;
-    double best = kInf;
+    double best = kInf, queued = kInf;  // queued: the smallest key of a neighbour in the queue
     int m = 0;
     for (int k = 0; k < K; ++k) {
       const double wk = rho[K * stencil(x) + k];
       if (!(wk > 0)) continue;
       double vk = kInf;
       for (int s = -1; s <= 1; s += 2) {
-        if (!hidden.empty() && (hidden[x] >> bit(k, s) & 1)) continue;
         const std::int64_t y = neighbour(x, k, s);
-        if (y >= 0 && state[y] == 2 && r.distance[y] < vk) {
-          vk = r.distance[y];
+        if (y < 0) continue;
+        const double vy = value[y];
+        if (vy < 0) {
+          if (-vy < queued && !(flags[y] & kDeferred)) queued = -vy;
+          continue;
+        }
+        if (!hidden.empty() && (hidden[x] >> bit(k, s) & 1)) continue;
+        if (vy < vk) {
+          vk = vy;
           if (vk < best) best = vk, lab = r.label[y];
         }
       }
@@ -338,17 +351,25 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       a += w[i], b += w[i] * v[i], g += w[i] * v[i] * v[i];
       u = (b + std::sqrt(std::max(b * b - a * (g - 1), 0.0))) / a;
     }
-    if (u < r.distance[x] && u <= o.max_distance) {
-      r.distance[x] = u, r.label[x] = lab, state[x] = 1;
-      heap.push_or_decrease(static_cast<std::int32_t>(x), u);
+    const bool lower = u < -value[x] && u <= o.max_distance;
+    if (lower) value[x] = -u, r.label[x] = lab;
+    if (!lower && !(flags[x] & kDeferred)) return;
+    const double key = -value[x];
+    if (queued < key) {
+      flags[x] |= kDeferred;
+    } else {
+      flags[x] &= ~kDeferred;
+      heap.push(key, static_cast<std::int32_t>(x));
     }
   };
   auto visit = [&](std::int64_t x) {
-    if (state[x] != 2 && !frozen[x] && !blocked(x)) update(x);
+    if (!(flags[x] & (kComputed | kFrozen)) && !blocked(x)) update(x);
   };
   while (!heap.empty()) {
     const std::int64_t y = heap.pop().second;
-    state[y] = 2;
+    if (flags[y] & kComputed) continue;  // a stale entry
+    value[y] = -value[y];
+    flags[y] |= kComputed;
     ++r.accepted;
     if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
     if (o.constant_metric) {
@@ -362,7 +383,8 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     }
   }
   for (std::int64_t i = 0; i < n; ++i)
-    if (state[i] != 2 || r.distance[i] > o.max_distance) r.distance[i] = kInf, r.label[i] = -1;
+    if (!(flags[i] & kComputed) || value[i] > o.max_distance) value[i] = kInf, r.label[i] = -1;
+  r.distance = std::move(value);
   return r;
 }
 
