@@ -27,6 +27,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/flip_geodesics.cpp
   src/cpp/core/path_correction.cpp
   src/cpp/core/regularized_step.cpp
+  src/cpp/core/supernodal_solve.cpp
 )
 target_include_directories(geodesia_core PUBLIC src/cpp/core)
 if(MSVC)
@@ -57,6 +58,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_trace.cpp
   src/cpp/bindings/bind_flip.cpp
   src/cpp/bindings/bind_regularized.cpp
+  src/cpp/bindings/bind_linalg.cpp
 )
 target_link_libraries(_core PRIVATE geodesia_core)
 install(TARGETS _core LIBRARY DESTINATION geodesia)

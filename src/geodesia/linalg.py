@@ -2,10 +2,10 @@
 
 Backends, in the order ``backend="auto"`` tries them: ``cholmod`` (scikit-sparse), ``cholespy``
 (``pip install geodesia[fast]``: the fastest solves and batches), ``cvxopt`` (CVXOPT's CHOLMOD:
-simplicial below 30k unknowns, solving as fast as cholespy and factorising 2–3× faster;
-supernodal above, factorising 3–4× faster but solving 1.5–2× slower, with no gain from many
-right-hand sides; the better choice for build-once-query-few work, first in `FACTOR_FIRST`, the
-order `HeatSolver` uses; ``pip install geodesia[fast]``), ``pardiso`` (pypardiso, MKL) and
+simplicial below 30k unknowns, supernodal above, factorising 2–4× faster than cholespy; its
+factor is then solved by our own supernodal triangular solves, which carry many right-hand
+sides through the factor at once — CVXOPT's solve takes one at a time; first in `FACTOR_FIRST`,
+the order `HeatSolver` uses; ``pip install geodesia[fast]``), ``pardiso`` (pypardiso, MKL) and
 ``superlu`` (scipy, always there; COLAMD ordering, which is far faster than MMD_AT_PLUS_A on mesh
 matrices). Every `Factor` reports the backend it used. `factorize_many` factorises several
 matrices at once; `factorize_nested` one matrix together with a principal block of it (one factor
@@ -23,6 +23,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from . import _core
 from .errors import InputError, SolverError
 
 __all__ = ["Factor", "NestedFactor", "factorize", "factorize_many", "factorize_nested", "available_backends",
@@ -196,7 +197,8 @@ def _cvxopt_many(mats: list) -> list[Factor]:
         if order is None:
             order = np.asarray(amd.order(A)).ravel()
             orders.append((a, order))
-        factors.append(_cvxopt_solver(_cvxopt_factor(A, _cvxopt_simplicial(a, n), order, exact_order=False), n))
+        simplicial = _cvxopt_simplicial(a, n)
+        factors.append(_cvxopt_solver(_cvxopt_factor(A, simplicial, order, exact_order=False), n, simplicial))
     return factors
 
 
@@ -205,18 +207,33 @@ def _same_pattern(a: sp.csc_matrix, b: sp.csc_matrix) -> bool:
 
 
 def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
-    return _cvxopt_solver(_cvxopt_factor(_to_cvxopt(a), _cvxopt_simplicial(a, n)), n)
+    simplicial = _cvxopt_simplicial(a, n)
+    return _cvxopt_solver(_cvxopt_factor(_to_cvxopt(a), simplicial), n, simplicial)
 
 
-def _cvxopt_solver(F, n: int) -> Factor:
+def _supernodal(F, n: int, simplicial: bool):
+    """CHOLMOD's factor F of P A Pᵀ (consumed: CVXOPT's getfactor leaves it symbolic) as a
+    `_core.SupernodalFactor`. CVXOPT's solve takes one right-hand side at a time, each reading
+    the whole factor (macaque: 22 ms each, 100 in 2.2 s); ours carries a batch through each
+    supernode at once (100 in 0.65 s) and is no slower for one. Simplicial factors are LDLᵀ."""
     import cvxopt
     from cvxopt import cholmod
 
+    with _CVXOPT_LOCK:
+        p = cvxopt.matrix(np.arange(n, dtype=np.float64))
+        cholmod.solve(F, p, sys=7)  # P applied to 0, 1, …, n − 1: the permutation itself
+        L = cholmod.getfactor(F)
+    colptr, rowind, values = L.CCS
+    return _core.SupernodalFactor(np.asarray(colptr, dtype=np.int64).ravel(), np.asarray(rowind).ravel().astype(np.int32),
+                                  np.asarray(values, dtype=np.float64).ravel(),
+                                  np.rint(np.asarray(p).ravel()).astype(np.int64), simplicial)
+
+
+def _cvxopt_solver(F, n: int, simplicial: bool) -> Factor:
+    factor = _supernodal(F, n, simplicial)
+
     def solve(b: np.ndarray) -> np.ndarray:
-        B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
-        with _CVXOPT_LOCK:
-            cholmod.solve(F, B)
-        return np.array(B).reshape(b.shape)
+        return factor.apply(b.reshape(n, -1)).reshape(b.shape)
 
     return Factor("cvxopt", n, solve)
 
@@ -288,12 +305,11 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
 
 
 def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
-    import cvxopt
-    from cvxopt import amd, cholmod
+    from cvxopt import amd
 
     order = np.concatenate([inner[np.asarray(amd.order(_to_cvxopt(block))).ravel()], outer])
     try:
-        F = _cvxopt_factor(_to_cvxopt(a), simplicial, order)
+        factor = _supernodal(_cvxopt_factor(_to_cvxopt(a), simplicial, order), n, simplicial)
     except (RuntimeError, ValueError, ArithmeticError) as exc:
         raise SolverError(f"factorize_nested: cvxopt failed ({exc})") from None
     k_inner = len(inner)
@@ -301,22 +317,13 @@ def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
     def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
         cols = b.reshape(n, -1)
         k = cols.shape[1]
-        B = cvxopt.matrix(np.asfortranarray(cols))
-        with _CVXOPT_LOCK:
-            cholmod.solve(F, B, sys=7)  # P b
-            cholmod.solve(F, B, sys=4)  # L⁻¹ P b: its leading rows are the block's forward solve
-            y = np.array(B)
-            if mean:  # the backward solve is linear: halve the rows only A's solution sees
-                y[k_inner:] *= 0.5
-            else:
-                y = np.concatenate([y, y], axis=1)
-                y[k_inner:, k:] = 0.0  # the block's unknowns only
-            Y = cvxopt.matrix(np.asfortranarray(y))
-            if simplicial:
-                cholmod.solve(F, Y, sys=6)  # D⁻¹ (LDLᵀ; the supernodal factor is LLᵀ)
-            cholmod.solve(F, Y, sys=5)  # L⁻ᵀ
-            cholmod.solve(F, Y, sys=8)  # Pᵀ
-        out = np.array(Y)
+        y = factor.apply(cols, "pf")  # L⁻¹ P b: its leading rows are the block's forward solve
+        if mean:  # the backward solve is linear: halve the rows only A's solution sees
+            y[k_inner:] *= 0.5
+        else:
+            y = np.concatenate([y, y], axis=1)
+            y[k_inner:, k:] = 0.0  # the block's unknowns only
+        out = factor.apply(np.ascontiguousarray(y), "dbu")  # D⁻¹ (LDLᵀ only), L⁻ᵀ, Pᵀ
         if mean:
             return (out.reshape(b.shape),)
         return out[:, :k].reshape(b.shape), out[:, k:].reshape(b.shape)

@@ -15,6 +15,7 @@ void bind_exact(nb::module_& m);
 void bind_grid(nb::module_& m);
 void bind_trace(nb::module_& m);
 void bind_flip(nb::module_& m);
+void bind_linalg(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "geodesia's compiled core (private; use the geodesia package)";
@@ -30,4 +31,5 @@ NB_MODULE(_core, m) {
   bind_grid(m);
   bind_trace(m);
   bind_flip(m);
+  bind_linalg(m);
 }

@@ -183,7 +183,14 @@ class HeatSolver:
         lit = np.zeros((k, self._n_components), dtype=bool)
         lit[cols, self._components[idx[cols]]] = True
         phi = self._solve(u0, lit)
-        out = np.full((k, self.input_mesh.n_vertices), np.inf)
+        n_out = self.input_mesh.n_vertices
+        if len(cols) == k and self._n_components == 1 and len(self._active) == n_out:
+            # Every vertex on the one component: shift each row, no masks (2 passes, not 6).
+            out = phi.T - phi[idx, np.arange(k)][:, None]
+            np.maximum(out, 0.0, out=out)
+            out[np.arange(k), vertices] = 0.0
+            return out
+        out = np.full((k, n_out), np.inf)
         if len(cols):
             on_component = lit[cols][:, self._components]  # (queries, n_active)
             shifted = phi[:, cols].T - phi[idx[cols], cols][:, None]
