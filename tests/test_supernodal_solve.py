@@ -80,3 +80,14 @@ def test_heat_batches_on_one_component_take_the_plain_path():
     general = s.distance_batch([[q] for q in queries])
     np.testing.assert_allclose(fast, general, rtol=0, atol=1e-12)
     assert np.all(fast[np.arange(4), queries] == 0) and np.all(fast >= 0)
+
+
+def test_large_batches_permute_in_place():
+    """Above 2²⁰ entries the rows are permuted in place, cycle by cycle."""
+    from geodesia.linalg import _cvxopt_factor, _cvxopt_solver, _to_cvxopt
+
+    n, k = 1500, 800
+    A = _spd(n, 0.003, 7)
+    f = _cvxopt_solver(_cvxopt_factor(_to_cvxopt(A), False), n, False)
+    B = np.random.default_rng(3).normal(size=(n, k))
+    np.testing.assert_allclose(A @ f.solve(B), B, atol=1e-8)

@@ -40,17 +40,10 @@ void bind_linalg(nb::module_& m) {
             if (static_cast<std::int64_t>(b.shape(0)) != f.size()) throw std::invalid_argument("right-hand sides must have n rows");
             for (char c : steps)
               if (std::strchr("pfdbu", c) == nullptr) throw std::invalid_argument("steps are letters of 'pfdbu'");
-            const std::int64_t k = static_cast<std::int64_t>(b.shape(1));
             std::vector<double> x(b.data(), b.data() + b.size());
             {
               nb::gil_scoped_release release;
-              for (char c : steps) {
-                if (c == 'p') f.permute(x.data(), k);
-                if (c == 'f') f.forward(x.data(), k);
-                if (c == 'd') f.scale(x.data(), k);
-                if (c == 'b') f.backward(x.data(), k);
-                if (c == 'u') f.unpermute(x.data(), k);
-              }
+              f.apply(x.data(), static_cast<std::int64_t>(b.shape(1)), steps.c_str());
             }
             return to_numpy(std::move(x), {b.shape(0), b.shape(1)});
           },

@@ -113,7 +113,9 @@ class Marcher {
   }
 
   // First-order value of node j (coordinates x) from its accepted neighbours (Rouy–Tourin: the
-  // smaller neighbour per axis, axes added in increasing order while they stay upwind).
+  // smaller neighbour per axis, axes added in increasing order while they stay upwind). The
+  // hottest loop: causal_solve's steps with the axes' fixed coefficients, sorted by axis index
+  // and with 1 / Σc precomputed per subset of axes (a multiply, not a divide, per root).
   template <bool Interior>
   double first_order(std::int64_t j, const std::int64_t* x) const {
     double w[D];

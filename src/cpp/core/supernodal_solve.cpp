@@ -46,12 +46,13 @@ inline void subtract_combination(double* y, const double* l, const double* X, st
 
 SupernodalFactor::SupernodalFactor(std::int64_t n, const std::int64_t* colptr, const std::int32_t* rowind,
                                    const double* values, const std::int64_t* perm, bool unit_diagonal)
-    : n_(n), unit_(unit_diagonal), perm_(perm, perm + n) {
+    : n_(n), unit_(unit_diagonal), perm_(perm, perm + n), inverse_perm_(static_cast<std::size_t>(n)) {
   GEODESIA_REQUIRE(n >= 0 && colptr[0] == 0, "factor: bad column pointers");
   std::vector<char> seen(static_cast<std::size_t>(n), 0);
   for (std::int64_t i = 0; i < n; ++i) {
     GEODESIA_REQUIRE(perm[i] >= 0 && perm[i] < n && !seen[perm[i]], "factor: the permutation is not one");
     seen[perm[i]] = 1;
+    inverse_perm_[perm[i]] = i;
   }
   for (std::int64_t j = 0; j < n; ++j) {
     GEODESIA_REQUIRE(colptr[j + 1] > colptr[j], "factor: column " << j << " is empty");
@@ -99,17 +100,39 @@ SupernodalFactor::SupernodalFactor(std::int64_t n, const std::int64_t* colptr, c
   }
 }
 
-void SupernodalFactor::permute(double* B, std::int64_t k) const {
-  std::vector<double> out(static_cast<std::size_t>(n_ * k));
-  for (std::int64_t i = 0; i < n_; ++i) std::memcpy(&out[i * k], B + perm_[i] * k, sizeof(double) * k);
-  std::memcpy(B, out.data(), sizeof(double) * out.size());
+namespace {
+
+// Row i of B becomes row from[i]. Large batches move in place, each cycle of the permutation
+// through one spare row (no second copy of 100 MB of right-hand sides to fault in); small ones
+// through a copy (cycles jump through memory: slower per row than one sequential copy).
+void permute_rows(double* B, std::int64_t k, const std::vector<std::int64_t>& from) {
+  const std::int64_t n = static_cast<std::int64_t>(from.size());
+  if (n * k < (std::int64_t(1) << 20)) {
+    std::vector<double> out(static_cast<std::size_t>(n * k));
+    for (std::int64_t i = 0; i < n; ++i) std::memcpy(&out[i * k], B + from[i] * k, sizeof(double) * k);
+    std::memcpy(B, out.data(), sizeof(double) * out.size());
+    return;
+  }
+  std::vector<bool> done(static_cast<std::size_t>(n), false);
+  std::vector<double> spare(static_cast<std::size_t>(k));
+  for (std::int64_t start = 0; start < n; ++start) {
+    if (done[start] || from[start] == start) continue;
+    std::memcpy(spare.data(), B + start * k, sizeof(double) * k);
+    std::int64_t i = start;
+    for (; from[i] != start; i = from[i]) {
+      std::memcpy(B + i * k, B + from[i] * k, sizeof(double) * k);
+      done[i] = true;
+    }
+    std::memcpy(B + i * k, spare.data(), sizeof(double) * k);
+    done[i] = true;
+  }
 }
 
-void SupernodalFactor::unpermute(double* B, std::int64_t k) const {
-  std::vector<double> out(static_cast<std::size_t>(n_ * k));
-  for (std::int64_t i = 0; i < n_; ++i) std::memcpy(&out[perm_[i] * k], B + i * k, sizeof(double) * k);
-  std::memcpy(B, out.data(), sizeof(double) * out.size());
-}
+}  // namespace
+
+void SupernodalFactor::permute(double* B, std::int64_t k) const { permute_rows(B, k, perm_); }
+
+void SupernodalFactor::unpermute(double* B, std::int64_t k) const { permute_rows(B, k, inverse_perm_); }
 
 GEODESIA_WIDE_SIMD
 void SupernodalFactor::forward(double* B, std::int64_t k) const {
@@ -131,7 +154,7 @@ void SupernodalFactor::forward(double* B, std::int64_t k) const {
       const double* l = under + (r - row_offset_[s]) * w;
       if (k == 1) {  // one right-hand side: a dot product
         double dot = 0;
-        for (std::int64_t j = 0; j < w; ++j) dot += l[j] * X[j];
+        for (std::int64_t j = 0; j < w; ++j) dot += l[j] * X[j * k];
         *y -= dot;
       } else {
         subtract_combination<16>(y, l, X, w, k);
@@ -175,12 +198,14 @@ void SupernodalFactor::backward(double* B, std::int64_t k) const {
   }
 }
 
-void SupernodalFactor::solve(double* B, std::int64_t k) const {
-  permute(B, k);
-  forward(B, k);
-  scale(B, k);
-  backward(B, k);
-  unpermute(B, k);
+void SupernodalFactor::apply(double* B, std::int64_t k, const char* steps) const {
+  for (const char* c = steps; *c; ++c) {
+    if (*c == 'p') permute(B, k);
+    if (*c == 'f') forward(B, k);
+    if (*c == 'd') scale(B, k);
+    if (*c == 'b') backward(B, k);
+    if (*c == 'u') unpermute(B, k);
+  }
 }
 
 }  // namespace geodesia

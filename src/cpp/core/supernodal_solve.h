@@ -31,12 +31,15 @@ class SupernodalFactor {
   void forward(double* B, std::int64_t k) const;    // B ← L⁻¹ B
   void scale(double* B, std::int64_t k) const;      // B ← D⁻¹ B (nothing for L Lᵀ)
   void backward(double* B, std::int64_t k) const;   // B ← L⁻ᵀ B
-  void solve(double* B, std::int64_t k) const;      // B ← A⁻¹ B
+  // The steps in order on the n × k array B: 'p' (P), 'f' (L⁻¹), 'd' (D⁻¹), 'b' (L⁻ᵀ),
+  // 'u' (Pᵀ); "pfdbu" is A⁻¹. (Two threads on halves of the columns gained 4 % on the macaque:
+  // the sweeps are bound by memory traffic, so there is one.)
+  void apply(double* B, std::int64_t k, const char* steps) const;
 
  private:
   std::int64_t n_;
   bool unit_;
-  std::vector<std::int64_t> perm_;
+  std::vector<std::int64_t> perm_, inverse_perm_;
   std::vector<std::int64_t> start_;        // supernode s: columns [start_[s], start_[s + 1])
   std::vector<std::int64_t> row_offset_;   // its rows below the block: rows_[row_offset_[s] .. row_offset_[s + 1])
   std::vector<std::int32_t> rows_;
