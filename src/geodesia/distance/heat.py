@@ -184,17 +184,18 @@ class HeatSolver:
         lit[cols, self._components[idx[cols]]] = True
         phi = self._solve(u0, lit)
         n_out = self.input_mesh.n_vertices
-        if len(cols) == k and self._n_components == 1 and len(self._active) == n_out:
-            # Every vertex on the one component: shift each row, no masks (2 passes, not 6).
-            out = phi.T - phi[idx, np.arange(k)][:, None]
-            np.maximum(out, 0.0, out=out)
-            out[np.arange(k), vertices] = 0.0
-            return out
-        out = np.full((k, n_out), np.inf)
-        if len(cols):
-            on_component = lit[cols][:, self._components]  # (queries, n_active)
-            shifted = phi[:, cols].T - phi[idx[cols], cols][:, None]
-            out[np.ix_(cols, self._active)] = np.where(on_component, np.maximum(shifted, 0.0), np.inf)
+        # Each query's row shifted to 0 at its source and inf off its component, with as few
+        # passes over the (k, n) result as the mesh allows (a 100-source macaque batch is 118 MB).
+        every = len(cols) == k
+        shifted = np.subtract(phi.T if every else phi[:, cols].T, phi[idx[cols], cols][:, None], order="C")
+        np.maximum(shifted, 0.0, out=shifted)
+        if self._n_components > 1:
+            shifted[~lit[cols][:, self._components]] = np.inf
+        if every and len(self._active) == n_out:
+            out = shifted
+        else:
+            out = np.full((k, n_out), np.inf)
+            out[np.ix_(cols, self._active)] = shifted
         out[np.arange(k), vertices] = 0.0
         return out
 
