@@ -91,3 +91,23 @@ def test_large_batches_permute_in_place():
     f = _cvxopt_solver(_cvxopt_factor(_to_cvxopt(A), False), n, False)
     B = np.random.default_rng(3).normal(size=(n, k))
     np.testing.assert_allclose(A @ f.solve(B), B, atol=1e-8)
+
+
+@pytest.mark.parametrize("dominant", [True, False])
+def test_single_solves_before_the_first_batch_agree_with_ours(dominant):
+    """One right-hand side at a time stays on CVXOPT's solve (step by step for the nested
+    factor); the first batch switches to ours: both give the same numbers."""
+    n = 400
+    A = _spd(n, 0.02, 11)
+    if dominant:
+        A = (A + sp.diags(np.asarray(abs(A).sum(axis=1)).ravel())).tocsc()
+    inner = np.arange(7, n)  # 7 left out: one shared factor (`NestedFactor.shared`)
+    b = np.random.default_rng(5).normal(size=n)
+    for make in (lambda: gd.linalg.factorize(A, "cvxopt"), lambda: gd.linalg.factorize_nested(A, inner, "cvxopt")):
+        before, after = make(), make()
+        assert getattr(before, "shared", True)
+        solve = (lambda f, x: f.solve(x)) if isinstance(before, gd.linalg.Factor) else (lambda f, x: f.solve_mean(x))
+        first = solve(before, b)  # CVXOPT
+        batch = solve(after, np.stack([b, 2 * b], axis=1))  # ours from here on
+        np.testing.assert_allclose(first, batch[:, 0], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(solve(after, b), first, rtol=1e-10, atol=1e-12)

@@ -211,29 +211,57 @@ def _cvxopt(a: sp.csc_matrix, n: int) -> Factor:
     return _cvxopt_solver(_cvxopt_factor(_to_cvxopt(a), simplicial), n, simplicial)
 
 
-def _supernodal(F, n: int, simplicial: bool):
-    """CHOLMOD's factor F of P A Pᵀ (consumed: CVXOPT's getfactor leaves it symbolic) as a
-    `_core.SupernodalFactor`. CVXOPT's solve takes one right-hand side at a time, each reading
-    the whole factor (macaque: 22 ms each, 100 in 2.2 s); ours carries a batch through each
-    supernode at once (100 in 0.65 s) and is no slower for one. Simplicial factors are LDLᵀ."""
-    import cvxopt
-    from cvxopt import cholmod
+class _CvxoptFactor:
+    """CHOLMOD's factor F of P A Pᵀ from CVXOPT, solved by CVXOPT while one right-hand side at a
+    time comes, and by our `_core.SupernodalFactor` from the first batch on. CVXOPT's solve
+    takes one right-hand side at a time, each reading the whole factor (macaque: 22 ms each,
+    100 in 2.2 s); ours carries a batch through each supernode at once (100 in 0.5 s). Taking
+    the factor out (CVXOPT's getfactor leaves F symbolic) costs about a third of the
+    factorisation, so single queries never pay it. Simplicial factors are LDLᵀ."""
 
-    with _CVXOPT_LOCK:
-        p = cvxopt.matrix(np.arange(n, dtype=np.float64))
-        cholmod.solve(F, p, sys=7)  # P applied to 0, 1, …, n − 1: the permutation itself
-        L = cholmod.getfactor(F)
-    colptr, rowind, values = L.CCS
-    return _core.SupernodalFactor(np.asarray(colptr, dtype=np.int64).ravel(), np.asarray(rowind).ravel().astype(np.int32),
-                                  np.asarray(values, dtype=np.float64).ravel(),
-                                  np.rint(np.asarray(p).ravel()).astype(np.int64), simplicial)
+    def __init__(self, F, n: int, simplicial: bool):
+        self.F, self.n, self.simplicial = F, n, simplicial
+        self.ours = None
+
+    def steps(self, b: np.ndarray, steps: str) -> np.ndarray:
+        """The steps of `_core.SupernodalFactor.apply` (P, L⁻¹, D⁻¹, L⁻ᵀ, Pᵀ) on (n, k) b."""
+        import cvxopt
+        from cvxopt import cholmod
+
+        if self.ours is None:
+            with _CVXOPT_LOCK:
+                if self.ours is None and b.shape[1] == 1:
+                    B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
+                    if steps == "pfdbu":
+                        cholmod.solve(self.F, B)
+                    else:
+                        for step in steps:  # CHOLMOD's sys: 7 P, 4 L⁻¹, 6 D⁻¹, 5 L⁻ᵀ, 8 Pᵀ
+                            if step != "d" or self.simplicial:
+                                cholmod.solve(self.F, B, sys={"p": 7, "f": 4, "d": 6, "b": 5, "u": 8}[step])
+                    return np.array(B).reshape(b.shape)
+                if self.ours is None:
+                    self.ours = self._take_out()
+        return self.ours.apply(np.ascontiguousarray(b), steps)
+
+    def _take_out(self):  # under _CVXOPT_LOCK
+        import cvxopt
+        from cvxopt import cholmod
+
+        p = cvxopt.matrix(np.arange(self.n, dtype=np.float64))
+        cholmod.solve(self.F, p, sys=7)  # P applied to 0, 1, …, n − 1: the permutation itself
+        colptr, rowind, values = cholmod.getfactor(self.F).CCS
+        self.F = None
+        return _core.SupernodalFactor(np.asarray(colptr, dtype=np.int64).ravel(),
+                                      np.asarray(rowind).ravel().astype(np.int32),
+                                      np.asarray(values, dtype=np.float64).ravel(),
+                                      np.rint(np.asarray(p).ravel()).astype(np.int64), self.simplicial)
 
 
 def _cvxopt_solver(F, n: int, simplicial: bool) -> Factor:
-    factor = _supernodal(F, n, simplicial)
+    factor = _CvxoptFactor(F, n, simplicial)
 
     def solve(b: np.ndarray) -> np.ndarray:
-        return factor.apply(b.reshape(n, -1)).reshape(b.shape)
+        return factor.steps(b.reshape(n, -1), "pfdbu").reshape(b.shape)
 
     return Factor("cvxopt", n, solve)
 
@@ -309,7 +337,7 @@ def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
 
     order = np.concatenate([inner[np.asarray(amd.order(_to_cvxopt(block))).ravel()], outer])
     try:
-        factor = _supernodal(_cvxopt_factor(_to_cvxopt(a), simplicial, order), n, simplicial)
+        factor = _CvxoptFactor(_cvxopt_factor(_to_cvxopt(a), simplicial, order), n, simplicial)
     except (RuntimeError, ValueError, ArithmeticError) as exc:
         raise SolverError(f"factorize_nested: cvxopt failed ({exc})") from None
     k_inner = len(inner)
@@ -317,13 +345,13 @@ def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
     def solve(b: np.ndarray, mean: bool) -> tuple[np.ndarray, ...]:
         cols = b.reshape(n, -1)
         k = cols.shape[1]
-        y = factor.apply(cols, "pf")  # L⁻¹ P b: its leading rows are the block's forward solve
+        y = factor.steps(cols, "pf")  # L⁻¹ P b: its leading rows are the block's forward solve
         if mean:  # the backward solve is linear: halve the rows only A's solution sees
             y[k_inner:] *= 0.5
         else:
             y = np.concatenate([y, y], axis=1)
             y[k_inner:, k:] = 0.0  # the block's unknowns only
-        out = factor.apply(np.ascontiguousarray(y), "dbu")  # D⁻¹ (LDLᵀ only), L⁻ᵀ, Pᵀ
+        out = factor.steps(y, "dbu")  # D⁻¹ (LDLᵀ only), L⁻ᵀ, Pᵀ
         if mean:
             return (out.reshape(b.shape),)
         return out[:, :k].reshape(b.shape), out[:, k:].reshape(b.shape)
