@@ -83,6 +83,7 @@ def test_default_chunks_keep_every_worker_busy(mesh, monkeypatch):
     sizes.clear()
     gd.pairwise_distances(mesh, np.arange(20), method="heat", workers=2)
     assert sizes == [20]  # the heat method batches its right-hand sides: one chunk
-    assert backends[-1] == gd.linalg.available_backends()[0]  # the fastest batches, not FACTOR_FIRST
+    # HeatSolver's own choice: with CVXOPT, batches run on geodesia's supernodal solves.
+    assert backends[-1] == gd.linalg.available_backends(gd.linalg.FACTOR_FIRST)[0]
     with pytest.raises(gd.InputError, match="chunk"):
         gd.pairwise_distances(mesh, np.arange(20), chunk=0)

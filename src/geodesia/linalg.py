@@ -30,8 +30,8 @@ __all__ = ["Factor", "NestedFactor", "factorize", "factorize_many", "factorize_n
            "BACKENDS", "FACTOR_FIRST"]
 
 BACKENDS = ("cholmod", "cholespy", "cvxopt", "pardiso", "superlu")
-# "auto" for work that factorises once and solves a few times (the heat method's default):
-# CVXOPT factorises 2-4x faster than cholespy, which solves batches faster.
+# The heat method's "auto": CVXOPT factorises 2-4x faster than cholespy, and its factor's batches
+# run on our supernodal solves (1-2x faster than cholespy's).
 FACTOR_FIRST = ("cholmod", "cvxopt", "cholespy", "pardiso", "superlu")
 _MODULES = {"pardiso": "pypardiso", "cholmod": "sksparse", "cvxopt": "cvxopt", "cholespy": "cholespy",
             "superlu": "scipy"}

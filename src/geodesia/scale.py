@@ -21,7 +21,6 @@ from .apps._solvers import make_solver, supports_max_distance
 from ._memory import require_memory
 from ._progress import progress_bar
 from .errors import GeodesiaWarning, InputError
-from .linalg import available_backends
 from .mesh import TriangleMesh
 
 __all__ = ["pairwise_distances"]
@@ -91,8 +90,6 @@ def pairwise_distances(mesh: TriangleMesh, sources: Any = None, targets: Any = N
     workers = workers or os.cpu_count() or 1
     if chunk is None:
         chunk = 64 if method == "heat" else max(1, min(64, -(-len(src) // (4 * workers))))
-    if method == "heat" and options.get("backend", "auto") == "auto":  # batches: the fastest multi-RHS solves
-        options = {**options, "backend": available_backends()[0]}
     if method == "exact" and "threads" not in options and (workers > 1 or client is not None):
         options = {**options, "threads": 1}  # the chunks already keep the cores busy
     blocks = [(k, src[k:k + chunk]) for k in range(0, len(src), chunk)]

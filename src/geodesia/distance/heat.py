@@ -51,8 +51,9 @@ class HeatSolver:
     backend : str
         Sparse factorisation backend (see `geodesia.linalg`); ``solver.backend`` says which ran.
         ``"auto"`` tries them in `linalg.FACTOR_FIRST` order (CVXOPT before cholespy: it factorises
-        2-4x faster and, on a mesh with boundary, one factor serves the Neumann and the Dirichlet
-        heat); for large batches ``backend="cholespy"`` solves faster (`pairwise_distances` uses it).
+        2-4x faster, on a mesh with boundary one factor serves the Neumann and the Dirichlet heat,
+        and batches are solved by geodesia's supernodal solves on its factor, 1-2x faster than
+        cholespy's).
     refine : int
         Solve on the mesh subdivided ``refine`` times (1-to-4 midpoint splits, same surface) and
         report the values at the original vertices. The heat method is exact only in the limit;
@@ -127,7 +128,7 @@ class HeatSolver:
         # makes it definite without moving the solution measurably (the constant is removed later).
         scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
         poisson = (L + 1e-10 * scale * M).tocsc()
-        if backend == "auto":  # build once, query a few times; pairwise batches ask for cholespy
+        if backend == "auto":  # CVXOPT first: fastest set-up, and batches run on our own solves
             backend = available_backends(FACTOR_FIRST)[0]
         if self.boundary == "neumann":
             # Backends that release the GIL (SuperLU, CHOLMOD, PARDISO) factorise concurrently.
