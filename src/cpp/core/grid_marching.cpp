@@ -219,8 +219,9 @@ class Marcher {
 
   // Deferred pushes: a node whose neighbour waits in the queue with a smaller key is updated
   // again (to a value no larger) when that neighbour is accepted, which comes first, so its
-  // push can wait until then. Most nodes are then pushed once instead of once per upwind
-  // neighbour (2D: 2.1 -> ~1.2 pushes per node), and the queue stays smaller.
+  // push can wait until then: 1.25 pushes per node instead of 2.0 in 2D, 1.46 instead of 3.0
+  // in 3D (measured from a generic point seed), and a smaller queue. (Not with A*: its keys
+  // are not the values. Reading this off first_order's loads instead was no faster.)
   template <bool Interior>
   bool has_earlier_neighbour(std::int64_t j, const std::int64_t* x, double key) const {
     for (int k = 0; k < D; ++k)
