@@ -1,7 +1,7 @@
 """Pluggable sparse factorisation of symmetric positive-definite matrices.
 
 Backends, in the order ``backend="auto"`` tries them: ``cholmod`` (scikit-sparse), ``cholespy``
-(``pip install geodesia[fast]``: the fastest solves and batches), ``cvxopt`` (CVXOPT's CHOLMOD:
+(``pip install geodesia[fast]``), ``cvxopt`` (CVXOPT's CHOLMOD:
 simplicial below 30k unknowns, supernodal above, factorising 2–4× faster than cholespy; its
 factor is then solved by our own supernodal triangular solves, which carry many right-hand
 sides through the factor at once — CVXOPT's solve takes one at a time; first in `FACTOR_FIRST`,
