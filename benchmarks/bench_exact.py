@@ -26,7 +26,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 import geodesia as gd
-from _common import default_source, load_quietly, machine, mesh_paths, timed_pair
+from _common import clock, default_source, load_quietly, machine, mesh_paths, timed_pair
 from bench_heat import clean
 
 
@@ -78,6 +78,17 @@ def bench(name, mesh, repeat):
             lambda: solver.distance(src),
             lambda: gdist.compute_gdist(v, f.astype(np.int32), source_indices=np.array([src], np.int32)), repeat)
         parts.append(f"ours/gdist {t_ours2 / t_gd:5.2f}")
+    except ImportError:
+        pass
+    try:  # libigl: the same MMP code, tracing a path back per target (PEERS.md: 1.4-19x slower
+        import igl  # than pygeodesic), so one run, not alternating repeats
+
+        none = np.zeros(0, np.int64)
+        t_igl, d_igl = clock(lambda: igl.exact_geodesic(v, f.astype(np.int64), np.array([src], np.int64), none,
+                                                         reach.astype(np.int64), none))
+        on = finite[reach]
+        diff_igl = float(np.max(np.abs(d_igl[on] - d_pyg[reach][on])) / np.max(d_pyg[finite]))
+        parts.append(f"ours/libigl {t_ours / t_igl:.3f} (libigl {t_igl:.2f} s, max rel diff to pygeodesic {diff_igl:.0e})")
     except ImportError:
         pass
     # A near pair: pygeodesic sweeps the whole mesh for it unless given a max_distance.
