@@ -7,6 +7,7 @@ pygeodesic/gdist/libigl segfault on truck.obj (non-manifold): it is not given to
 
     python benchmarks/bench_exact.py                 # every mesh in ../shared/meshes
     python benchmarks/bench_exact.py --smoke         # a small built-in mesh (CI)
+    python benchmarks/bench_exact.py macaque_147k.ply --subdivide 1   # 1.18M faces
 
 Peak memory as in PEERS.md: each solver in a fresh process, its peak resident memory (VmHWM)
 minus the resident memory just before it is built (so it includes its own copy of the mesh).
@@ -37,7 +38,7 @@ def source_component(mesh, src) -> np.ndarray:
     return np.flatnonzero(mesh.vertex_components == mesh.vertex_components[src]).astype(np.int32)
 
 
-def bench(name, mesh, repeat):
+def bench(name, mesh, repeat, with_libigl=True):
     v, f = clean(mesh)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gd.GeodesiaWarning)
@@ -82,15 +83,15 @@ def bench(name, mesh, repeat):
         pass
     try:  # libigl: the same MMP code, tracing a path back per target (PEERS.md: 1.4-19x slower
         import igl  # than pygeodesic), so one run, not alternating repeats
-
+    except ImportError:
+        with_libigl = False
+    if with_libigl:
         none = np.zeros(0, np.int64)
         t_igl, d_igl = clock(lambda: igl.exact_geodesic(v, f.astype(np.int64), np.array([src], np.int64), none,
                                                          reach.astype(np.int64), none))
         on = finite[reach]
         diff_igl = float(np.max(np.abs(d_igl[on] - d_pyg[reach][on])) / np.max(d_pyg[finite]))
         parts.append(f"ours/libigl {t_ours / t_igl:.3f} (libigl {t_igl:.2f} s, max rel diff to pygeodesic {diff_igl:.0e})")
-    except ImportError:
-        pass
     # A near pair: pygeodesic sweeps the whole mesh for it unless given a max_distance.
     near = int(np.argsort(np.where(finite, d_pyg, np.inf))[min(50, finite.sum() - 1)])
     t_near, t_near_pyg, _, _ = timed_pair(lambda: solver.distance(src, targets=[near]),
@@ -126,9 +127,9 @@ def _resident_kib(field: str) -> float:
     raise OSError(f"no {field} in /proc/self/status")
 
 
-def memory_child(which: str, path: str) -> None:
+def memory_child(which: str, path: str, subdivide: str = "0") -> None:
     """One solver's build and sweep in this (fresh) process: prints its peak memory in MiB."""
-    v, f = clean(load_quietly(path))
+    v, f = clean(load_quietly(path).subdivided(int(subdivide)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gd.GeodesiaWarning)
         mesh = gd.TriangleMesh(v, f)
@@ -144,11 +145,12 @@ def memory_child(which: str, path: str) -> None:
     print((_resident_kib("VmHWM") - before) / 1024)
 
 
-def peak_memory(path) -> str:
+def peak_memory(path, subdivide: int = 0) -> str:
     """Peak MiB of ours (two threads, one) and pygeodesic, each in a fresh process."""
     out = {}
     for which in ("2", "1", "pygeodesic"):
-        run = subprocess.run([sys.executable, __file__, "--memory-child", which, str(path)], capture_output=True, text=True)
+        run = subprocess.run([sys.executable, __file__, "--memory-child", which, str(path), str(subdivide)],
+                             capture_output=True, text=True)
         out[which] = float(run.stdout.split()[-1]) if run.returncode == 0 and run.stdout.split() else float("nan")
     return (f"peak memory MiB: ours {out['2']:.0f} (1 thread {out['1']:.0f}), pygeodesic {out['pygeodesic']:.0f}, "
             f"ratio {out['2'] / out['pygeodesic']:.2f}")
@@ -160,7 +162,10 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--smoke", action="store_true")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory processes")
-    parser.add_argument("--memory-child", nargs=2, help=argparse.SUPPRESS)
+    parser.add_argument("--no-libigl", action="store_true", help="skip libigl (minutes on large meshes)")
+    parser.add_argument("--subdivide", type=int, default=0,
+                        help="split every face into 4 this many times first (same surface: a larger mesh)")
+    parser.add_argument("--memory-child", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.memory_child:
         memory_child(*args.memory_child)
@@ -170,10 +175,11 @@ def main():
         bench("icosphere(4)", gd.examples.icosphere(4), 1)
         return
     for path in mesh_paths(args.meshes):
-        mesh = load_quietly(path)
-        bench(path.name, mesh, args.repeat)
+        mesh = load_quietly(path).subdivided(args.subdivide)
+        name = path.name + (f" (subdivided {args.subdivide}x)" if args.subdivide else "")
+        bench(name, mesh, args.repeat, with_libigl=not args.no_libigl)
         if not args.no_memory and mesh.is_edge_manifold and mesh.is_consistently_oriented:
-            print(f"{'':20s} {peak_memory(path)}")
+            print(f"{'':20s} {peak_memory(path, args.subdivide)}")
 
 
 if __name__ == "__main__":
