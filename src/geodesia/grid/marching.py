@@ -111,7 +111,14 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
               factored: bool = False) -> GridResult:
     """Distances and nearest-seed labels on the grid (see `distance`); ``accepted`` counts the
     nodes the front computed."""
-    where = "grid.propagate"
+    dist, labels, accepted, fallbacks = _march(seeds, shape, spacing, cost, speed, metric, mask, order, targets,
+                                               max_distance, seed_radius, heuristic, factored, "grid.propagate")
+    return GridResult(dist, labels.astype(np.int64), accepted, fallbacks)
+
+
+def _march(seeds, shape, spacing, cost, speed, metric, mask, order, targets, max_distance, seed_radius, heuristic,
+           factored, where):
+    """(distance, int32 labels, accepted, fallbacks) arrays of the grid's shape, from the core."""
     shape, sp, pts, w, m = _normalise(seeds, shape, spacing, cost, speed, mask, where)
     if metric is not None and w is not None:
         raise InputError(f"{where}: give a metric or a cost/speed, not both")
@@ -140,13 +147,13 @@ def propagate(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any
             np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32), H,
             np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
             float(seed_radius), limit, tgt)
-        return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), 0)
+        return dist.reshape(shape), labels.reshape(shape), int(accepted), 0
     dist, labels, accepted, fallbacks = _core.grid_fast_marching(
         np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32),
         np.zeros(0) if w is None else np.ascontiguousarray(w.ravel()),
         np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
         int(order), float(seed_radius), limit, tgt, weight, bool(factored))
-    return GridResult(dist.reshape(shape), labels.reshape(shape).astype(np.int64), int(accepted), int(fallbacks))
+    return dist.reshape(shape), labels.reshape(shape), int(accepted), int(fallbacks)
 
 
 def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any = None, speed: Any = None,
@@ -186,6 +193,5 @@ def distance(seeds: Any, shape: Sequence[int], spacing: Any = 1.0, *, cost: Any 
         distance to the node's seed, so the point source's singularity leaves the unknown —
         exact for a constant cost, and the scheme's order elsewhere. Isotropic costs only.
     """
-    return propagate(seeds, shape, spacing, cost=cost, speed=speed, metric=metric, mask=mask, order=order,
-                     targets=targets, max_distance=max_distance, seed_radius=seed_radius,
-                     heuristic=heuristic, factored=factored).distance
+    return _march(seeds, shape, spacing, cost, speed, metric, mask, order, targets, max_distance, seed_radius,
+                  heuristic, factored, "grid.distance")[0]  # no int64 copy of labels nobody reads
