@@ -41,6 +41,27 @@ def test_solves_equal_a_sparse_lu(simplicial, n, density, dense, k):
     np.testing.assert_allclose(f.solve(B[:, 0]), ref[:, 0], rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
 
+@pytest.mark.parametrize("simplicial", [True, False])
+def test_sparse_right_hand_sides_skip_zero_blocks(simplicial):
+    """A right-hand side with a few nonzero rows (the heat method's initial heat) sweeps only
+    their paths to the root in the forward solve, with the dense sweep's answer; a zero column
+    stays zero."""
+    from geodesia.linalg import _CvxoptFactor, _cvxopt_factor, _to_cvxopt
+
+    n = 2000
+    A = _spd(n, 0.002, 5)
+    if simplicial:
+        A = (A + sp.diags(np.asarray(abs(A).sum(axis=1)).ravel())).tocsc()
+    f = _CvxoptFactor(_cvxopt_factor(_to_cvxopt(A), simplicial), n, simplicial)
+    B = np.zeros((n, 3))
+    B[[7, 1500], 0] = [1.0, -2.0]
+    B[42, 1] = 3.0  # column 2 stays zero
+    x = f.steps(B, "pfdbu")  # three columns: our solves
+    ref = spla.splu(A).solve(B)
+    np.testing.assert_allclose(x, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
+    assert np.all(x[:, 2] == 0.0)
+
+
 def test_the_factor_is_checked():
     one = np.array([0], dtype=np.int64)
     ok = dict(colptr=np.array([0, 2, 3], dtype=np.int64), rowind=np.array([0, 1, 1], dtype=np.int32),

@@ -141,6 +141,9 @@ void SupernodalFactor::forward(double* B, std::int64_t k) const {
     const double* diag = blocks_.data() + block_offset_[s];
     const double* under = diag + w * w;
     double* X = B + c0 * k;  // the block's w rows
+    // A block whose rows are still all zero adds nothing below: a right-hand side with few
+    // nonzero rows (the heat method's initial heat) only sweeps their paths to the root.
+    if (std::all_of(X, X + w * k, [](double x) { return x == 0.0; })) continue;
     for (std::int64_t j = 0; j < w; ++j) {
       double* xj = X + j * k;
       if (!unit_) {
