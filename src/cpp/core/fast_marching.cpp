@@ -14,32 +14,41 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 inline double clamp_cos(double c) { return std::max(-1.0, std::min(1.0, c)); }
 
+// The cosine of the angle between sides a and b of a triangle with third side o.
+inline double corner_cos(double a, double b, double o) {
+  return (a > 0 && b > 0) ? clamp_cos((a * a + b * b - o * o) / (2 * a * b)) : 1.0;
+}
+
 }  // namespace
 
-double triangle_update(double da, double db, double a, double b, double cos_c) {
+// The update with k = a·b·cos C = (a² + b² − |AB|²) / 2, all in the Gram matrix G of
+// x_A = A − C (length b) and x_B = B − C (length a) scaled by det G, so that one division and
+// one root remain: t solves 1ᵀQ1 t² − 2 1ᵀQd t + dᵀQd = 1 with Q = G⁻¹ = adj(G) / det G.
+double triangle_update_gram(double da, double db, double a, double b, double k) {
   const double edge = std::min(da + b, db + a);
   if (!(a > 0 && b > 0) || !std::isfinite(da) || !std::isfinite(db)) return edge;
-  cos_c = clamp_cos(cos_c);
-  const double sin2 = 1 - cos_c * cos_c;
-  if (!(sin2 > 1e-24)) return edge;  // degenerate corner
-  // Q = G⁻¹ for the Gram matrix G of x_A = A − C (length b) and x_B = B − C (length a).
-  const double g11 = b * b, g12 = a * b * cos_c, g22 = a * a;
-  const double det = g11 * g22 - g12 * g12;
-  const double q11 = g22 / det, q12 = -g12 / det, q22 = g11 / det;
-  const double q1 = q11 + q12, q2 = q12 + q22;  // Q·1
-  const double s11 = q1 + q2;                   // 1ᵀQ1
-  const double s1d = q1 * da + q2 * db;         // 1ᵀQd
-  const double sdd = da * (q11 * da + q12 * db) + db * (q12 * da + q22 * db);
-  const double disc = s1d * s1d - s11 * (sdd - 1.0);
+  const double aa = a * a, bb = b * b;
+  k = std::max(-a * b, std::min(a * b, k));  // |cos C| ≤ 1
+  const double det = aa * bb - k * k;
+  if (!(det > 1e-24 * aa * bb)) return edge;  // degenerate corner
+  // adj(G) = [[a², −k], [−k, b²]]: (adj·1)ᵀ = (a² − k, b² − k), 1ᵀadj 1 = a² + b² − 2k = |AB|².
+  const double s11 = aa + bb - 2 * k;
+  const double s1d = (aa - k) * da + (bb - k) * db;
+  const double sdd = aa * da * da - 2 * k * da * db + bb * db * db;
+  const double disc = s1d * s1d - s11 * (sdd - det);
   if (disc < 0 || !(s11 > 0)) return edge;
   const double t = (s1d + std::sqrt(disc)) / s11;
   // Causality: t ≥ both supports, and ∇u = μ_A x_A + μ_B x_B with μ = Q(d − t·1) ≤ 0, i.e. the
-  // characteristic reaching C comes through the opposite side.
+  // characteristic reaching C comes through the opposite side (μ·det G tested: same signs).
   const double ra = da - t, rb = db - t;
-  const double mu_a = q11 * ra + q12 * rb, mu_b = q12 * ra + q22 * rb;
-  const double tol = 1e-12 * (std::abs(q11) + std::abs(q22)) * std::max(1.0, std::abs(t));
+  const double mu_a = aa * ra - k * rb, mu_b = bb * rb - k * ra;
+  const double tol = 1e-12 * (aa + bb) * std::max(1.0, std::abs(t));
   if (t >= std::max(da, db) && mu_a <= tol && mu_b <= tol) return std::min(t, edge);
   return edge;
+}
+
+double triangle_update(double da, double db, double a, double b, double cos_c) {
+  return triangle_update_gram(da, db, a, b, a * b * clamp_cos(cos_c));
 }
 
 FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* edge_lengths,
@@ -60,7 +69,7 @@ FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* e
     }
     for (int i = 0; i < 3; ++i) {
       const double b = face.side[i], a = face.side[(i + 2) % 3], o = face.side[(i + 1) % 3];
-      face.cos_angle[i] = (a > 0 && b > 0) ? clamp_cos((a * a + b * b - o * o) / (2 * a * b)) : 1.0;
+      face.cos_angle[i] = corner_cos(a, b, o);
     }
   }
   if (unfold_obtuse)
@@ -77,11 +86,8 @@ FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* e
       int i = 0;
       while (face.vertex[i] != v) ++i;
       const int j = (i + 1) % 3, l = (i + 2) % 3;  // p at corner j, q at corner l
-      auto virtual_of = [&](int corner) {
-        return face.virtual_index[corner] >= 0 ? virtuals[face.virtual_index[corner]] : Virtual{};
-      };
-      fans[k] = {face.vertex[j], face.vertex[l], face.side[i], face.side[l], face.side[j],
-                 face.cos_angle[j], face.cos_angle[l], virtual_of(j), virtual_of(l)};
+      fans[k] = {face.vertex[j], face.vertex[l], face.virtual_index[j], face.virtual_index[l],
+                 face.side[i], face.side[l], face.side[j]};
     }
   // Reverse map: virtual vertex -> the obtuse corners (3f + i) that use it.
   virtual_offsets.assign(static_cast<std::size_t>(mesh.n_vertices) + 1, 0);
@@ -95,9 +101,8 @@ FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* e
     for (int i = 0; i < 3; ++i)
       if (face.virtual_index[i] >= 0)
         virtual_uses[cursor[virtuals[face.virtual_index[i]].vertex]++] = {
-            face.vertex[i], face.vertex[(i + 1) % 3], face.vertex[(i + 2) % 3],
-            face.side[i],   face.side[(i + 2) % 3],   face.cos_angle[i],
-            virtuals[face.virtual_index[i]]};
+            face.vertex[i], face.vertex[(i + 1) % 3], face.vertex[(i + 2) % 3], face.virtual_index[i],
+            face.side[i],   face.side[(i + 2) % 3],   face.side[(i + 1) % 3]};
 }
 
 void FastMarchingMesh::find_virtual(index_t face, int corner, int max_steps) {
@@ -177,8 +182,8 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   FastMarchingResult r;
   r.distance.assign(n, kInf);
   r.label.assign(n, -1);
-  std::vector<char> state(n, 0);  // 0 far, 1 front, 2 computed
-  std::vector<char> frozen(n, 0);
+  // 0 far, 1 front, 2 computed, 3 a seed on the front (frozen: never updated).
+  std::vector<char> state(n, 0);
   IndexedHeap<index_t> heap(static_cast<std::size_t>(n));
   for (const FastMarchingSeed& s : seeds) {
     GEODESIA_REQUIRE(s.vertex >= 0 && s.vertex < n, "seed vertex " << s.vertex << " is out of range");
@@ -187,8 +192,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     if (s.distance < r.distance[s.vertex] || (s.distance == r.distance[s.vertex] && s.label < r.label[s.vertex])) {
       r.distance[s.vertex] = s.distance;
       r.label[s.vertex] = s.label;
-      frozen[s.vertex] = 1;
-      state[s.vertex] = 1;
+      state[s.vertex] = 3;
       heap.push_or_decrease(s.vertex, s.distance + options.heuristic(s.vertex));
     }
   }
@@ -208,10 +212,9 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   if (guided) bound.assign(n, -1.0);
 
   // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
-  // corner, |CB| = a), angle cosine at C, and C's virtual vertex (vertex -1 when none).
-  auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double cos_c,
-                    const FastMarchingMesh::Virtual& vt) {
-    if (state[c] == 2 || frozen[c]) return;
+  // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
+  auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c) {
+    if (state[c] >= 2) return;  // computed or frozen
     const bool a_done = state[ia] == 2, b_done = state[ib] == 2;
     const double da = r.distance[ia], db = r.distance[ib];
     double best = kInf;
@@ -224,8 +227,9 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     // Mixed-label faces keep edge updates: a planar front between two sources undercuts.
     // A triangle value is at least max(da, db): skip the solve when that cannot beat what we have.
     if (a_done && b_done && r.label[ia] == r.label[ib] && std::max(da, db) < std::min(best, r.distance[c]))
-      consider(triangle_update(da, db, a, b, cos_c), r.label[ia]);
-    if (vt.vertex >= 0) {
+      consider(triangle_update_gram(da, db, a, b, 0.5 * (a * a + b * b - o * o)), r.label[ia]);
+    if (virtual_c >= 0) {
+      const FastMarchingMesh::Virtual& vt = fm.virtuals[virtual_c];
       if (state[vt.vertex] == 2) {
         const double dv = r.distance[vt.vertex];
         const index_t lv = r.label[vt.vertex];
@@ -261,19 +265,19 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     // Faces (v, p, q): p's neighbours are A = q, B = v; q's are A = v, B = p.
     for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
       const FastMarchingMesh::FanEntry& e = fm.fans[k];
-      update(e.p, e.q, v, e.pq, e.vp, e.cos_p, e.virtual_p);
-      update(e.q, v, e.p, e.vq, e.pq, e.cos_q, e.virtual_q);
+      update(e.p, e.q, v, e.pq, e.vp, e.vq, e.virtual_p);
+      update(e.q, v, e.p, e.vq, e.pq, e.vp, e.virtual_q);
     }
     // Obtuse corners elsewhere that use v as their virtual vertex.
     for (index_t k = fm.virtual_offsets[v]; k < fm.virtual_offsets[v + 1]; ++k) {
       const FastMarchingMesh::VirtualUse& u = fm.virtual_uses[k];
-      update(u.c, u.a_vertex, u.b_vertex, u.b, u.a, u.cos_c, u.virtual_c);
+      update(u.c, u.a_vertex, u.b_vertex, u.b, u.a, u.ab, u.virtual_c);
     }
   }
   // After an early stop, what is left in the heap is tentative.
   if (!heap.empty())
     for (index_t v = 0; v < n; ++v)
-      if (state[v] == 1) {
+      if (state[v] & 1) {
         r.distance[v] = kInf;
         r.label[v] = -1;
       }

@@ -58,9 +58,8 @@ class FastMarchingMesh {
   // and q, stored contiguously per vertex (CSR parallel to the mesh's vertex_face_offsets).
   struct FanEntry {
     index_t p, q;
-    double vp, vq, pq;
-    double cos_p, cos_q;
-    Virtual virtual_p, virtual_q;  // copies (vertex -1: none), read in place for locality
+    index_t virtual_p, virtual_q;  // into `virtuals`, -1 when none
+    double vp, vq, pq;             // 40 bytes: corner cosines are recomputed when a solve needs them
   };
 
   const MeshConnectivity& mesh_;
@@ -69,9 +68,8 @@ class FastMarchingMesh {
   std::vector<Virtual> virtuals;
   // Vertex V -> the obtuse corners whose virtual vertex is V, with all an update reads.
   struct VirtualUse {
-    index_t c, a_vertex, b_vertex;
-    double b, a, cos_c;
-    Virtual virtual_c;
+    index_t c, a_vertex, b_vertex, virtual_c;
+    double b, a, ab;  // |CA|, |CB|, |AB|
   };
   std::vector<index_t> virtual_offsets;
   std::vector<VirtualUse> virtual_uses;
