@@ -139,6 +139,10 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
       auto relax = [&](index_t g, int ga, int gb, int gp, const VirtualSourceMesh::Unfolded& across) GEODESIA_INLINE {
         const double px = across.px, py = across.py;
         const double cx = (l + px) / 3, cy = py / 3;
+        // Any path from S to G's centroid is at least the straight one: when even that does not
+        // improve G, skip the bend test and its roots (most relaxations end here).
+        const double slack = state[g].delta - from.sigma;
+        if (slack < kInf && slack * slack < ((cx - sx) * (cx - sx) + (cy + sy) * (cy + sy)) * (1 - 1e-12)) return;
         // Does the straight line from S stay visible through A–B, or bend at A or B?
         int bend = -1;  // -1 keep, 0 at A, 1 at B
         if (from.behind[i]) {
