@@ -161,15 +161,20 @@ struct Recent {
   Vec2 s;
   double sigma;
 };
-constexpr int kRecent = 2;  // 3, 4 or 8 cut hardly more windows and cost more
+// The last window only: two cut 0.7-9 % fewer windows (3, 4 or 8 hardly more) for no time
+// gained, and the per-half-edge records are most of a sweep's memory (64 bytes each, not 104:
+// armadillo's peak 52 -> 43 MiB). Single-precision copies were tried: their rounding margin
+// let 5-50 % more windows through.
+constexpr int kRecent = 1;
 
-// What a sweep keeps per half-edge, in one record (a window reads and writes it all: one or two
-// cache lines, not one per field). All zero bits is the empty state.
+// What a sweep keeps per half-edge, in one record (a window reads and writes it all: one cache
+// line). All zero bits is the empty state.
 struct EdgeState {
   Recent recent[kRecent];
   double apex_best, apex_point;  // the one-angle rule's best path to the apex (when has_apex)
   std::uint8_t recent_next, has_apex, touched;
 };
+static_assert(sizeof(EdgeState) <= 64, "one cache line per half-edge");
 
 // The per-half-edge records, reused by the next sweep on the same thread: only the records a
 // sweep wrote are reset, so a query stopped early (max_distance, targets) costs what it touches,
@@ -265,7 +270,7 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
         n_degenerate += folded;
       }
       half_edges[h] = {l, cx, flat ? 0.0 : std::sqrt(cy2), -1,
-                       {m.faces[h], m.faces[3 * f + (i + 1) % 3], m.faces[3 * f + (i + 2) % 3]}, flat};
+                       {m.faces[h], m.faces[3 * f + (i + 1) % 3], m.faces[3 * f + (i + 2) % 3]}};
       const index_t e = m.face_edges[h];
       if (first[e] < 0) {
         first[e] = h;
@@ -596,7 +601,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     const ExactGeodesicMesh::HalfEdge& opp = em.half_edges[hb];
     if (opp.twin < 0) return;
     const ExactGeodesicMesh::HalfEdge& vb = em.half_edges[3 * f + c];  // frame: v = 0, B on +x
-    if (vb.degenerate) return;
+    if (vb.degenerate()) return;
     const double theta = em.corner_angle[3 * f + c];
     beta0 = std::max(0.0, beta0 - 1e-9), beta1 = std::min(theta, beta1 + 1e-9);
     if (!(beta1 > beta0)) return;
@@ -784,7 +789,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
                  w.xi);
     // A zero-area face is a slit along A–B: light passes straight onto its two short sides when
     // the apex lies between A and B; a folded one (apex beyond) is not crossed.
-    if (he.degenerate && !(he.cx > 0 && he.cx < l)) continue;
+    if (he.degenerate() && !(he.cx > 0 && he.cx < l)) continue;
     // The apex: straight through the interval, or bent at its nearer end (both real paths).
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
@@ -840,7 +845,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       const Vec2 rel = w.s - P;
       const Vec2 third = side == 0 ? B : A;
       const double side_of_third = cross(u, third - P);
-      const double sg = (he.degenerate ? cross(u, rel) > 0 : side_of_third > 0) ? -1.0 : 1.0;
+      const double sg = (he.degenerate() ? cross(u, rel) > 0 : side_of_third > 0) ? -1.0 : 1.0;
       Vec2 s{dot(rel, u), sg * cross(u, rel)};
       if (s.y > 0) s.y = 0;  // round-off: the source is never on the entered side
       Window child{t, std::min(t0, t1) * lt, std::max(t0, t1) * lt, s, w.sigma, w.label, w.origin, w.xi};

@@ -61,7 +61,8 @@ class ExactGeodesicMesh {
     double cx, cy;       // apex C in the frame A = (0, 0), B = (length, 0), face at y > 0
     index_t twin;        // -1 on the boundary
     index_t vertex[3];   // A, B, C (here, not only in the face list: a window reads one record)
-    bool degenerate;     // a zero-area face: windows do not cross it
+    // A zero-area face (its apex is set on the line, cy = 0 exactly): windows do not cross it.
+    bool degenerate() const { return cy == 0; }
   };
   const MeshConnectivity& mesh;
   std::vector<HalfEdge> half_edges;     // 3 per face: slot 3f + i runs corner i -> i + 1
