@@ -144,6 +144,9 @@ class RadixHeap {
     spill_.swap(buckets_[b]);
     for (const Entry& e : spill_) put(e);  // each lands in a bucket below b
     spill_.clear();
+    // A spread bucket's buffer is freed unless small: kept, every bucket would hold its largest
+    // size ever, idle (the exact solver's queue: 34 times its peak entries on fertility).
+    if (spill_.capacity() > 64) std::vector<Entry>().swap(spill_);
   }
 
   std::vector<Entry> buckets_[kBuckets];
