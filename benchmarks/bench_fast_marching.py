@@ -57,11 +57,12 @@ def bench(name, mesh, repeat):
     # A far point-to-point query: the farthest reachable vertex, with and without heuristics.
     far = int(np.argmax(np.where(np.isfinite(d_fmm), d_fmm, -1)))
     reach = int(np.isfinite(d_fmm).sum())
-    index = {name: gd.LandmarkIndex(mesh, 16, method=name) for name in ("graph", "fast_marching")}
     parts = []
     for label, solver, method in (("dijkstra", dij, "graph"), ("fmm", fmm, "fast_marching")):
         full = solver.distance(src)[far]
-        for h_name, h in (("none", None), ("euclid", "euclidean"), ("landmarks", index[method])):
+        heuristics = [("none", None), ("euclid", "euclidean")]
+        heuristics += [(f"{k} landmarks", gd.LandmarkIndex(mesh, k, method=method)) for k in (16, 32, 64)]
+        for h_name, h in heuristics:
             d = solver.distance_between(src, far, heuristic=h)
             parts.append(f"{label}/{h_name} {solver.last_visited / reach:.0%} (Δ {abs(d - full) / full:.1e})")
     print(f"{'':20s} far query visits: " + ", ".join(parts))

@@ -247,10 +247,12 @@ def test_fast_marching_astar_close_to_full_sweep_and_far_query_visits_few():
     index = gd.LandmarkIndex(m, 8, method="fast_marching")
     d = solver.distance_between(s, t, heuristic=index)
     visited = solver.last_visited
-    assert d == pytest.approx(full, rel=0.02)
+    # Supports still on the front lend their tentative values: 5e-4 here (1.3e-3 when only
+    # accepted ones counted, the A* front then taking edge updates where its side is unvisited).
+    assert d == pytest.approx(full, rel=1e-3)
     assert visited < 0.2 * m.n_vertices  # a far point-to-point query within 20 % of the vertices
     d = solver.distance_between(s, t, heuristic="euclidean")
-    assert d == pytest.approx(full, rel=0.02)
+    assert d == pytest.approx(full, rel=1e-3)
 
 
 def test_heuristic_arguments_are_checked():

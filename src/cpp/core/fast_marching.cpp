@@ -215,7 +215,11 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
   auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c) {
     if (state[c] >= 2) return;  // computed or frozen
-    const bool a_done = state[ia] == 2, b_done = state[ib] == 2;
+    // Guided (A*): a support still on the front lends its tentative value (an upper bound of
+    // its final one, so the update stays an upper bound): accepted out of value order, a vertex
+    // would otherwise often see one accepted support and take the edge update (graph error).
+    auto usable = [&](index_t x) { return state[x] == 2 || (guided && state[x] != 0); };
+    const bool a_done = usable(ia), b_done = usable(ib);
     const double da = r.distance[ia], db = r.distance[ib];
     double best = kInf;
     index_t label = -1;
@@ -230,7 +234,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
       consider(triangle_update_gram(da, db, a, b, 0.5 * (a * a + b * b - o * o)), r.label[ia]);
     if (virtual_c >= 0) {
       const FastMarchingMesh::Virtual& vt = fm.virtuals[virtual_c];
-      if (state[vt.vertex] == 2) {
+      if (usable(vt.vertex)) {
         const double dv = r.distance[vt.vertex];
         const index_t lv = r.label[vt.vertex];
         consider(dv + vt.c, lv);  // the unfolded segment C–V' runs inside the strip

@@ -92,7 +92,9 @@ class FastMarchingSolver:
         ``heuristic``: None, ``"euclidean"`` or a `LandmarkIndex` (``method="fast_marching"``):
         heuristic propagation (Peyré & Cohen §3.2) accepting by value + lower bound, which visits
         far fewer vertices (``solver.last_visited``); the value agrees with the full sweep up to
-        the scheme's own error (fewer supports are Computed near the target).
+        the scheme's own error (0.05-1.4 % on the shared meshes: accepted out of value order, a
+        vertex can lack an accepted support on the unvisited side; supports still on the front
+        lend their tentative values, an upper bound, which halved that error).
         """
         where = "FastMarchingSolver.distance_between"
         dist = self._run(source, None, target, where, heuristic)[0]
