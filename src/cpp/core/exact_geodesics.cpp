@@ -393,7 +393,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   // pruning happens early, never the result (3 % faster on ogre, nefertiti and the macaque). The
   // stopping tests allow for the quantum.
   const double quantum = 1e-6 * em.scale;
-  RadixHeap<std::int64_t, true> queue(quantum);
+  RadixHeap<std::int64_t, true, 4, true> queue(quantum);
   std::vector<std::int64_t> free_ids;
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
   // pool) so that a new window can merge with them; a merged-away window stays in the queue as

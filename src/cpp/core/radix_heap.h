@@ -41,7 +41,8 @@ struct RadixEntry<Id, true> {
 
 // DigitBits: wider digits mean fewer moves per entry but more buckets to scan (8 suits grid
 // fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows).
-template <class Id, bool KeepKeys = false, int DigitBits = 4>
+// ReleaseSpread: see `refill`.
+template <class Id, bool KeepKeys = false, int DigitBits = 4, bool ReleaseSpread = false>
 class RadixHeap {
  public:
   // quantum > 0 (KeepKeys only): keys are ordered by floor(key / quantum) instead of their bits.
@@ -144,9 +145,11 @@ class RadixHeap {
     spill_.swap(buckets_[b]);
     for (const Entry& e : spill_) put(e);  // each lands in a bucket below b
     spill_.clear();
-    // A spread bucket's buffer is freed unless small: kept, every bucket would hold its largest
-    // size ever, idle (the exact solver's queue: 34 times its peak entries on fertility).
-    if (spill_.capacity() > 64) std::vector<Entry>().swap(spill_);
+    // ReleaseSpread: a spread bucket's buffer is freed unless small. Kept, every bucket holds
+    // its largest size ever, idle (the exact solver's queue: 34 times its peak entries on
+    // fertility, half its sweep's memory); the grid marchers keep them (reallocating cost the
+    // Riemannian one 10 %, and their value arrays dwarf the queue).
+    if (ReleaseSpread && spill_.capacity() > 64) std::vector<Entry>().swap(spill_);
   }
 
   std::vector<Entry> buckets_[kBuckets];
