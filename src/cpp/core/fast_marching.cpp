@@ -182,8 +182,9 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   FastMarchingResult r;
   r.distance.assign(n, kInf);
   r.label.assign(n, -1);
-  // 0 far, 1 front, 2 computed, 3 a seed on the front (frozen: never updated).
-  std::vector<char> state(n, 0);
+  // Per vertex: far, on the front, computed, or a seed on the front (frozen: never updated).
+  constexpr char kFar = 0, kFront = 1, kComputed = 2, kSeed = 3;
+  std::vector<char> state(n, kFar);
   IndexedHeap<index_t> heap(static_cast<std::size_t>(n));
   for (const FastMarchingSeed& s : seeds) {
     GEODESIA_REQUIRE(s.vertex >= 0 && s.vertex < n, "seed vertex " << s.vertex << " is out of range");
@@ -192,7 +193,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     if (s.distance < r.distance[s.vertex] || (s.distance == r.distance[s.vertex] && s.label < r.label[s.vertex])) {
       r.distance[s.vertex] = s.distance;
       r.label[s.vertex] = s.label;
-      state[s.vertex] = 3;
+      state[s.vertex] = kSeed;
       heap.push_or_decrease(s.vertex, s.distance + options.heuristic(s.vertex));
     }
   }
@@ -214,11 +215,11 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
   // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
   auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c) {
-    if (state[c] >= 2) return;  // computed or frozen
+    if (state[c] == kComputed || state[c] == kSeed) return;
     // Guided (A*): a support still on the front lends its tentative value (an upper bound of
     // its final one, so the update stays an upper bound): accepted out of value order, a vertex
     // would otherwise often see one accepted support and take the edge update (graph error).
-    auto usable = [&](index_t x) { return state[x] == 2 || (guided && state[x] != 0); };
+    auto usable = [&](index_t x) { return state[x] == kComputed || (guided && state[x] != kFar); };
     const bool a_done = usable(ia), b_done = usable(ib);
     const double da = r.distance[ia], db = r.distance[ib];
     double best = kInf;
@@ -247,7 +248,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     if (best < r.distance[c] && best <= options.max_distance) {
       r.distance[c] = best;
       r.label[c] = label;
-      state[c] = 1;
+      state[c] = kFront;
       double key = best;
       if (guided) {
         if (bound[c] < 0) bound[c] = options.heuristic(c);
@@ -263,7 +264,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     // The next vertex to accept is usually the new top: fetch its face list meanwhile.
     if (!heap.empty()) __builtin_prefetch(fm.fans.data() + m.vertex_face_offsets[heap.top()]);
 #endif
-    state[v] = 2;
+    state[v] = kComputed;
     ++r.accepted;
     if (!is_target.empty() && is_target[v] && --targets_left == 0) break;
     // Faces (v, p, q): p's neighbours are A = q, B = v; q's are A = v, B = p.
@@ -281,7 +282,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   // After an early stop, what is left in the heap is tentative.
   if (!heap.empty())
     for (index_t v = 0; v < n; ++v)
-      if (state[v] & 1) {
+      if (state[v] == kFront || state[v] == kSeed) {
         r.distance[v] = kInf;
         r.label[v] = -1;
       }
