@@ -102,6 +102,8 @@ def test_fused_step_matches_the_sparse_operators():
         step(u, rho, relax, z[:-2].copy(), y, Dz, Dy)
     with pytest.raises(ValueError, match="different"):
         step(u, rho, relax, z, z, Dz, Dy)
+    with pytest.raises(TypeError):  # a converted copy would take the in-place update, silently
+        step(u, rho, relax, z.astype(np.float32), y, Dz, Dy)
 
 
 def test_face_order_does_not_change_the_result():

@@ -51,8 +51,9 @@ void bind_regularized(nb::module_& m) {
             }
             return std::make_tuple(r.primal, r.gradient, r.z, r.div_z_change, r.div_y);
           },
-          nb::arg("u"), nb::arg("rho"), nb::arg("relax"), nb::arg("z"), nb::arg("y"), nb::arg("div_z"),
-          nb::arg("div_y"),
+          // No implicit conversion of the arrays written in place (a converted copy would take the update).
+          nb::arg("u"), nb::arg("rho"), nb::arg("relax"), nb::arg("z").noconvert(), nb::arg("y").noconvert(),
+          nb::arg("div_z").noconvert(), nb::arg("div_y").noconvert(),
           "One step in place on z, y, div_z, div_y; returns the squared norms (primal, |grad u|, |z|, "
           "div z change, div y).");
 }
