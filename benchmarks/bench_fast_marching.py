@@ -1,8 +1,9 @@
 """Fast Marching: geodesia vs potpourri3d's MeshFastMarchingDistanceSolver and our own Dijkstra.
 
 Same meshes, same run: one source to all vertices (medians of alternating runs), and mean / max
-error against exact distances (pygeodesic) relative to the largest distance. Also shows the heat
-method's error for reference.
+error against exact distances (pygeodesic) relative to the largest distance, for the planar and
+the circular (``update="circular"``) triangle updates. Also shows the heat method's error for
+reference.
 
     python benchmarks/bench_fast_marching.py            # every mesh in ../shared/meshes
     python benchmarks/bench_fast_marching.py --smoke    # a small built-in mesh (CI)
@@ -31,8 +32,11 @@ def bench(name, mesh, repeat):
     vsp = gd.VirtualSourceSolver(mesh)
     t_fmm, t_dij, d_fmm, d_dij = timed_pair(lambda: fmm.distance(src), lambda: dij.distance(src), 3 * repeat)
     t_vsp, t_dij2, d_vsp, _ = timed_pair(lambda: vsp.distance(src), lambda: dij.distance(src), 3 * repeat)
+    circular = gd.FastMarchingSolver(mesh, update="circular")
+    t_circ, t_dij3, d_circ, _ = timed_pair(lambda: circular.distance(src), lambda: dij.distance(src), 3 * repeat)
     truth = exact_reference(v, f, src)
-    line = [f"{name:20s} {mesh.n_faces:8d}", f"fmm/dijkstra {t_fmm / t_dij:5.2f}", f"vsp/dijkstra {t_vsp / t_dij2:5.2f}"]
+    line = [f"{name:20s} {mesh.n_faces:8d}", f"fmm/dijkstra {t_fmm / t_dij:5.2f}", f"vsp/dijkstra {t_vsp / t_dij2:5.2f}",
+            f"circular/dijkstra {t_circ / t_dij3:5.2f}"]
     try:
         import potpourri3d as pp3d
 
@@ -45,9 +49,10 @@ def bench(name, mesh, repeat):
         line.append(f"pp3d: {type(exc).__name__}")
         e_pp = (np.nan, np.nan)
     e_fmm, e_dij, e_vsp = errors(d_fmm, truth), errors(d_dij, truth), errors(d_vsp, truth)
+    e_circ = errors(d_circ, truth)
     e_heat = errors(gd.HeatSolver(mesh).distance(src), truth)
-    line.append("meanE/maxE fmm {:.2%}/{:.2%} pp3d {:.2%}/{:.2%} vsp {:.2%}/{:.2%} dijkstra {:.2%}/{:.2%} "
-                "heat {:.2%}/{:.2%}".format(*e_fmm, *e_pp, *e_vsp, *e_dij, *e_heat))
+    line.append("meanE/maxE fmm {:.2%}/{:.2%} circular {:.2%}/{:.2%} pp3d {:.2%}/{:.2%} vsp {:.2%}/{:.2%} "
+                "dijkstra {:.2%}/{:.2%} heat {:.2%}/{:.2%}".format(*e_fmm, *e_circ, *e_pp, *e_vsp, *e_dij, *e_heat))
     if truth is not None:
         far = np.isfinite(truth) & (truth >= 0.05 * np.max(truth[np.isfinite(truth)]))
         rel = lambda d: float(np.mean(np.abs(d[far] - truth[far]) / truth[far]))  # noqa: E731

@@ -38,6 +38,55 @@ def test_triangle_update_reproduces_planar_fronts():
     assert checked > 100
 
 
+def test_circular_update_reproduces_point_sources():
+    """Novotni & Klein: with d_A, d_B the distances from a point source S beyond AB, C gets |CS|
+    exactly when S–C crosses AB (and |CS| ≥ both); otherwise the planar update."""
+    rng = np.random.default_rng(1)
+    exact = fallback = 0
+    for _ in range(2000):
+        pa, pb, pc, ps = rng.normal(size=(4, 2))
+        e = pb - pa
+        side = lambda p: e[0] * (p[1] - pa[1]) - e[1] * (p[0] - pa[0])  # noqa: E731
+        if side(ps) * side(pc) >= 0:
+            continue  # the source must lie beyond AB
+        da, db, dc = np.linalg.norm(pa - ps), np.linalg.norm(pb - ps), np.linalg.norm(pc - ps)
+        b, a = np.linalg.norm(pa - pc), np.linalg.norm(pb - pc)
+        cos_c = (pa - pc) @ (pb - pc) / (a * b)
+        t = _core.fmm_circular_update(da, db, a, b, cos_c)
+        x = ps + (pc - ps) * side(ps) / (side(ps) - side(pc))  # S–C meets the line AB here
+        w = (x - pa) @ (pb - pa) / ((pb - pa) @ (pb - pa))
+        if 1e-6 < w < 1 - 1e-6 and dc >= max(da, db) + 1e-9:
+            assert t == pytest.approx(min(dc, da + b, db + a), rel=1e-9)
+            exact += 1
+        elif not (-1e-6 < w < 1 + 1e-6):
+            assert t == _core.fmm_triangle_update(da, db, a, b, cos_c)
+            fallback += 1
+    assert exact > 100 and fallback > 100
+
+
+def test_circular_fronts_are_exact_on_planes_and_converge_on_spheres():
+    m = gd.examples.plane_grid(33, 33, jitter=0.3, seed=2)
+    src = 33 * 16 + 16
+    truth = np.linalg.norm(m.vertices - m.vertices[src], axis=1)
+    planar = mean_rel(gd.FastMarchingSolver(m).distance(src), truth)
+    circular = mean_rel(gd.distance(m, src, method="fast_marching", update="circular"), truth)
+    assert circular < 1e-5 and circular < 0.01 * planar  # 7e-8 vs 9e-3
+    # A face point: its corners start exact, and the circle around it carries on.
+    p = gd.SurfacePoint(100, (0.2, 0.3, 0.5))
+    truth = np.linalg.norm(m.vertices - p.position(m), axis=1)
+    assert mean_rel(gd.FastMarchingSolver(m, update="circular").distance(p), truth) < 1e-4
+    errors = []
+    for level in (3, 4, 5):
+        s = gd.examples.icosphere(level)
+        v = s.vertices / np.linalg.norm(s.vertices, axis=1, keepdims=True)
+        truth = np.arccos(np.clip(v @ v[0], -1, 1))
+        errors.append([mean_rel(gd.FastMarchingSolver(s, update=u).distance(0), truth) for u in ("planar", "circular")])
+    errors = np.array(errors)
+    assert np.all(np.diff(errors[:, 1]) < 0) and np.all(errors[1:, 1] < errors[1:, 0])  # 9e-4 vs 3.6e-3 at level 5
+    with pytest.raises(gd.InputError, match="update"):
+        gd.FastMarchingSolver(m, update="spherical")
+
+
 def test_triangle_update_edge_fallback():
     # Degenerate corner: only edge updates.
     assert _core.fmm_triangle_update(0.0, 1.0, 1.0, 1.0, 1.0) == 1.0

@@ -37,7 +37,7 @@ void bind_fast_marching(nb::module_& m) {
            [](const FastMarchingMesh& fm, Vector<index_t> seed_vertices, Vector<double> seed_distances,
               Vector<index_t> seed_labels, double max_distance, Vector<index_t> targets,
               int heuristic, geodesia::bindings::Matrix heuristic_data, geodesia::bindings::Values heuristic_target,
-              double heuristic_slack) {
+              double heuristic_slack, bool circular) {
              const std::size_t k = seed_vertices.shape(0);
              if (seed_distances.shape(0) != k || seed_labels.shape(0) != k)
                throw std::invalid_argument("seed arrays must have equal lengths");
@@ -46,6 +46,7 @@ void bind_fast_marching(nb::module_& m) {
              for (std::size_t i = 0; i < k; ++i) seeds[i] = {seed_vertices(i), seed_distances(i), seed_labels(i)};
              geodesia::FastMarchingOptions options;
              options.max_distance = max_distance;
+             options.circular = circular;
              options.targets.assign(targets.data(), targets.data() + targets.shape(0));
              options.heuristic = geodesia::bindings::make_heuristic(heuristic, fm.mesh().n_vertices, heuristic_data, heuristic_target,
                                                                    heuristic_slack);
@@ -59,7 +60,10 @@ void bind_fast_marching(nb::module_& m) {
              return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.accepted);
            },
            nb::arg("seed_vertices"), nb::arg("seed_distances"), nb::arg("seed_labels"), nb::arg("max_distance"),
-           nb::arg("targets"), nb::arg("heuristic"), nb::arg("heuristic_data"), nb::arg("heuristic_target"), nb::arg("heuristic_slack"));
+           nb::arg("targets"), nb::arg("heuristic"), nb::arg("heuristic_data"), nb::arg("heuristic_target"), nb::arg("heuristic_slack"),
+           nb::arg("circular") = false);
   m.def("fmm_triangle_update", &geodesia::triangle_update, nb::arg("da"), nb::arg("db"), nb::arg("a"), nb::arg("b"),
+        nb::arg("cos_c"));
+  m.def("fmm_circular_update", &geodesia::circular_update, nb::arg("da"), nb::arg("db"), nb::arg("a"), nb::arg("b"),
         nb::arg("cos_c"));
 }

@@ -51,6 +51,31 @@ double triangle_update(double da, double db, double a, double b, double cos_c) {
   return triangle_update_gram(da, db, a, b, a * b * clamp_cos(cos_c));
 }
 
+// The circular update with k = a·b·cos C, in the frame A = (0, 0), B = (|AB|, 0), C above.
+double circular_update_gram(double da, double db, double a, double b, double k) {
+  const double edge = std::min(da + b, db + a);
+  if (!(a > 0 && b > 0) || !std::isfinite(da) || !std::isfinite(db)) return edge;
+  k = std::max(-a * b, std::min(a * b, k));
+  const double o2 = a * a + b * b - 2 * k, o = std::sqrt(std::max(o2, 0.0));
+  if (o > 0) {
+    const double cx = (b * b - a * a + o2) / (2 * o), cy2 = b * b - cx * cx;
+    const double sx = (da * da - db * db + o2) / (2 * o), sy2 = da * da - sx * sx;
+    // S exists when da, db and |AB| satisfy the triangle inequality (to round-off).
+    if (cy2 > 0 && sy2 > -1e-12 * da * da) {
+      const double cy = std::sqrt(cy2), sy = -std::sqrt(std::max(sy2, 0.0));
+      const double t = std::hypot(cx - sx, cy - sy);
+      const double xs = sx + (cx - sx) * (-sy) / (cy - sy);  // where S–C crosses the line AB
+      const double slack = 1e-12 * o;
+      if (xs >= -slack && xs <= o + slack && t >= std::max(da, db)) return std::min(t, edge);
+    }
+  }
+  return triangle_update_gram(da, db, a, b, k);
+}
+
+double circular_update(double da, double db, double a, double b, double cos_c) {
+  return circular_update_gram(da, db, a, b, a * b * clamp_cos(cos_c));
+}
+
 FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* edge_lengths,
                                    std::int64_t n_lengths, bool unfold_obtuse, int max_unfold_steps)
     : mesh_(mesh) {
@@ -212,6 +237,10 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
   std::vector<double> bound;  // the heuristic per vertex, computed once when first reached
   if (guided) bound.assign(n, -1.0);
 
+  // The triangle update chosen (k = a·b·cos C).
+  auto solve = [&](double da, double db, double a, double b, double k) {
+    return options.circular ? circular_update_gram(da, db, a, b, k) : triangle_update_gram(da, db, a, b, k);
+  };
   // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
   // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
   auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c) {
@@ -232,7 +261,7 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     // Mixed-label faces keep edge updates: a planar front between two sources undercuts.
     // A triangle value is at least max(da, db): skip the solve when that cannot beat what we have.
     if (a_done && b_done && r.label[ia] == r.label[ib] && std::max(da, db) < std::min(best, r.distance[c]))
-      consider(triangle_update_gram(da, db, a, b, 0.5 * (a * a + b * b - o * o)), r.label[ia]);
+      consider(solve(da, db, a, b, 0.5 * (a * a + b * b - o * o)), r.label[ia]);
     if (virtual_c >= 0) {
       const FastMarchingMesh::Virtual& vt = fm.virtuals[virtual_c];
       if (usable(vt.vertex)) {
@@ -240,9 +269,9 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
         const index_t lv = r.label[vt.vertex];
         consider(dv + vt.c, lv);  // the unfolded segment C–V' runs inside the strip
         const double cap = std::min(best, r.distance[c]);
-        if (a_done && r.label[ia] == lv && std::max(da, dv) < cap) consider(triangle_update(da, dv, vt.c, b, vt.cos_a), lv);
+        if (a_done && r.label[ia] == lv && std::max(da, dv) < cap) consider(solve(da, dv, vt.c, b, vt.c * b * vt.cos_a), lv);
         if (b_done && r.label[ib] == lv && std::max(dv, db) < std::min(best, r.distance[c]))
-          consider(triangle_update(dv, db, a, vt.c, vt.cos_b), lv);
+          consider(solve(dv, db, a, vt.c, a * vt.c * vt.cos_b), lv);
       }
     }
     if (best < r.distance[c] && best <= options.max_distance) {

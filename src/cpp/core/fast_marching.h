@@ -13,6 +13,7 @@ namespace geodesia {
 
 struct FastMarchingOptions {
   double max_distance = std::numeric_limits<double>::infinity();
+  bool circular = false;         // Novotni & Klein's circular-wavefront update (else the planar one)
   std::vector<index_t> targets;  // stop once all are accepted (empty: no early stop)
   Heuristic heuristic;           // A*: accept by value + lower bound to the (single) target
 };
@@ -86,5 +87,11 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
 // cos of the angle at C): the larger root when the front comes from outside the triangle,
 // else the edge updates min(da + b, db + a). Exposed for tests.
 double triangle_update(double da, double db, double a, double b, double cos_c);
+
+// The circular-wavefront update (Novotni & Klein 2002): the front is a circle around a virtual
+// point source S on the far side of AB with |SA| = da, |SB| = db, and C gets |CS| when the
+// segment S–C crosses AB between A and B and |CS| ≥ max(da, db); otherwise the planar update.
+// Exact for a point source on a flat mesh wherever it applies. Exposed for tests.
+double circular_update(double da, double db, double a, double b, double cos_c);
 
 }  // namespace geodesia

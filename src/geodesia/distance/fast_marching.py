@@ -38,6 +38,11 @@ class FastMarchingSolver:
     edge_lengths : (n_edges,) array, optional
         Another metric on the same connectivity (intrinsic lengths; must satisfy the triangle
         inequality per face); default the mesh's edge lengths.
+    update : {"planar", "circular"}
+        The triangle update. "planar" (default): Kimmel & Sethian's planar front. "circular":
+        Novotni & Klein's (2002) circular front around a virtual point source at distances
+        (d_A, d_B) from the supports, exact for a point source on flat (and developable) meshes
+        wherever the source is in sight across the opposite edge; the planar update elsewhere.
 
     Notes
     -----
@@ -57,13 +62,16 @@ class FastMarchingSolver:
     """
 
     def __init__(self, mesh: TriangleMesh, *, unfold_obtuse: bool = True, max_unfold_steps: int = 24,
-                 edge_lengths: Any = None):
+                 edge_lengths: Any = None, update: str = "planar"):
+        if update not in ("planar", "circular"):
+            raise InputError(f"FastMarchingSolver: update must be 'planar' or 'circular'; got {update!r}")
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"FastMarchingSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         steps_ok = isinstance(max_unfold_steps, (int, np.integer)) and not isinstance(max_unfold_steps, bool)
         if not steps_ok or not 0 <= max_unfold_steps <= 1000:
             raise InputError(f"FastMarchingSolver: max_unfold_steps must be an integer in [0, 1000]; got {max_unfold_steps!r}")
         self.mesh = mesh
+        self.update = update
         lengths = check_edge_lengths(mesh, edge_lengths, "FastMarchingSolver")
         self._fm = _core.FastMarchingMesh(mesh.connectivity, lengths, bool(unfold_obtuse), int(max_unfold_steps))
         self.n_obtuse = int(self._fm.n_obtuse)
@@ -101,6 +109,7 @@ class FastMarchingSolver:
         return _value_at(self.mesh, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        dist, label, visited = self._fm.run(*front_args(self.mesh, sources, max_distance, targets, heuristic, where))
+        dist, label, visited = self._fm.run(*front_args(self.mesh, sources, max_distance, targets, heuristic, where),
+                                            circular=self.update == "circular")
         self.last_visited = int(visited)
         return dist, label
