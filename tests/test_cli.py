@@ -36,6 +36,15 @@ def test_distance_writes_field(mesh_file, tmp_path, capsys):
     assert "unreachable" in capsys.readouterr().out
 
 
+def test_distance_circular_update_option(mesh_file, tmp_path):
+    out = tmp_path / "d.npy"
+    assert main(["distance", str(mesh_file), "-s", "0", "-m", "fast_marching", "--update", "circular", "-o", str(out)]) == 0
+    mesh = gd.load(mesh_file)
+    np.testing.assert_allclose(np.load(out), gd.FastMarchingSolver(mesh, update="circular").distance(0))
+    assert not np.allclose(np.load(out), gd.FastMarchingSolver(mesh).distance(0))
+    assert main(["distance", str(mesh_file), "-s", "0", "-m", "graph", "--update", "circular"]) == 1
+
+
 def test_distance_with_surface_point_and_ply(mesh_file, tmp_path):
     out = tmp_path / "d.ply"
     assert main(["distance", str(mesh_file), "--source-point", "3", "0.2", "0.3", "0.5", "-o", str(out)]) == 0

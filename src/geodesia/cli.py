@@ -137,6 +137,15 @@ def _epsilon_option(args: argparse.Namespace) -> dict:
     return {"epsilon": args.epsilon}
 
 
+def _update_option(args: argparse.Namespace) -> dict:
+    """``--update`` (Fast Marching's triangle update) as a solver option."""
+    if args.update is None:
+        return {}
+    if args.method != "fast_marching":
+        raise GeodesiaError(f"--update is an option of --method fast_marching, not {args.method}")
+    return {"update": args.update}
+
+
 def _show_progress(args: argparse.Namespace) -> bool:
     """--progress / --no-progress; by default on when stderr is a terminal."""
     return sys.stderr.isatty() if args.progress is None else bool(args.progress)
@@ -148,6 +157,7 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     options = {} if args.max_distance is None else {"max_distance": args.max_distance}
     options.update(_epsilon_option(args))
+    options.update(_update_option(args))
     d = distance(mesh, sources, method=args.method, **options)
     seconds = time.perf_counter() - t0
     if args.output:
@@ -375,6 +385,8 @@ run "geodesia COMMAND --help" for each command's options.""")
     p.add_argument("--method", "-m", default="graph", choices=sorted(SOLVERS))
     p.add_argument("--max-distance", type=float, default=None)
     p.add_argument("--epsilon", type=float, default=None, help="with -m exact: the approximate mode, within this relative error")
+    p.add_argument("--update", choices=("planar", "circular"), default=None,
+                   help="with -m fast_marching: the triangle update (circular: Novotni & Klein's wavefront)")
     p.add_argument("--output", "-o", help=".npy/.txt/.csv field, or .ply/.vtk mesh with the field")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_distance)
