@@ -87,6 +87,22 @@ def test_circular_fronts_are_exact_on_planes_and_converge_on_spheres():
         gd.FastMarchingSolver(m, update="spherical")
 
 
+def test_circular_fronts_with_several_sources_and_astar():
+    """Two sources on a plane: nearly the Euclidean min (mixed-label faces take edge updates near
+    the bisector), labels the nearest source off it; A* with landmarks close to the sweep."""
+    m = gd.examples.plane_grid(33, 33, jitter=0.3, seed=2)
+    sources = [33 * 8 + 8, 33 * 24 + 20]
+    e = np.linalg.norm(m.vertices[:, None] - m.vertices[sources][None], axis=2)
+    solver = gd.FastMarchingSolver(m, update="circular")
+    r = solver.propagate(sources)
+    assert mean_rel(r.distance, e.min(axis=1)) < 1e-4  # 2.7e-5
+    off = np.abs(e[:, 0] - e[:, 1]) > 0.05
+    assert np.array_equal(r.nearest_source[off], e.argmin(axis=1)[off])
+    far = m.n_vertices - 1
+    d = solver.distance_between(sources[0], far, heuristic=gd.LandmarkIndex(m, 8, method="fast_marching"))
+    assert d == pytest.approx(solver.distance(sources[0])[far], rel=2e-3)
+
+
 def test_triangle_update_edge_fallback():
     # Degenerate corner: only edge updates.
     assert _core.fmm_triangle_update(0.0, 1.0, 1.0, 1.0, 1.0) == 1.0
