@@ -216,8 +216,9 @@ class _CvxoptFactor:
     time comes, and by our `_core.SupernodalFactor` from the first batch on. CVXOPT's solve
     takes one right-hand side at a time, each reading the whole factor (macaque: 22 ms each,
     100 in 2.2 s); ours carries a batch through each supernode at once (100 in 0.5 s). Taking
-    the factor out (CVXOPT's getfactor leaves F symbolic) costs about a third of the
-    factorisation, so single queries never pay it. Simplicial factors are LDLᵀ."""
+    the factor out (CVXOPT's getfactor leaves F symbolic) costs more than the
+    factorisation (macaque: 0.62 s for both heat-method factors, 0.37 s to factorise them),
+    so single queries never pay it. Simplicial factors are LDLᵀ."""
 
     def __init__(self, F, n: int, simplicial: bool):
         self.F, self.n, self.simplicial = F, n, simplicial
