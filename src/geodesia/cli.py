@@ -128,22 +128,22 @@ def _report(args: argparse.Namespace, text: str, facts: dict) -> None:
     print(json.dumps(facts) if getattr(args, "json", False) else text)
 
 
-def _epsilon_option(args: argparse.Namespace) -> dict:
-    """``--epsilon`` (the exact solver's approximate mode) as a solver option."""
-    if args.epsilon is None:
-        return {}
-    if args.method != "exact":
-        raise GeodesiaError(f"--epsilon is an option of --method exact, not {args.method}")
-    return {"epsilon": args.epsilon}
+# Solver options that belong to one method: (argparse attribute, the method it belongs to).
+_METHOD_OPTIONS = {"epsilon": "exact", "update": "fast_marching"}
 
 
-def _update_option(args: argparse.Namespace) -> dict:
-    """``--update`` (Fast Marching's triangle update) as a solver option."""
-    if args.update is None:
-        return {}
-    if args.method != "fast_marching":
-        raise GeodesiaError(f"--update is an option of --method fast_marching, not {args.method}")
-    return {"update": args.update}
+def _method_options(args: argparse.Namespace) -> dict:
+    """The method-specific flags given (``--epsilon`` for exact, ``--update`` for fast_marching)
+    as solver options; a flag given with another method is a user error."""
+    options = {}
+    for name, method in _METHOD_OPTIONS.items():
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        if args.method != method:
+            raise GeodesiaError(f"--{name} is an option of --method {method}, not {args.method}")
+        options[name] = value
+    return options
 
 
 def _show_progress(args: argparse.Namespace) -> bool:
@@ -156,8 +156,7 @@ def _cmd_distance(args: argparse.Namespace) -> int:
     sources = _parse_sources(args)
     t0 = time.perf_counter()
     options = {} if args.max_distance is None else {"max_distance": args.max_distance}
-    options.update(_epsilon_option(args))
-    options.update(_update_option(args))
+    options.update(_method_options(args))
     d = distance(mesh, sources, method=args.method, **options)
     seconds = time.perf_counter() - t0
     if args.output:
@@ -261,7 +260,7 @@ def _cmd_pairwise(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     D = pairwise_distances(mesh, sources, method=args.method, out=out, chunk=args.chunk, workers=args.workers,
                            max_distance=args.max_distance, client="local" if args.dask else None,
-                           progress=_show_progress(args), **_epsilon_option(args))
+                           progress=_show_progress(args), **_method_options(args))
     seconds = time.perf_counter() - t0
     shape = D.shape
     print(f"{args.mesh}: {shape[0]} x {shape[1]} distances ({args.method}) in {seconds:.2f} s")
