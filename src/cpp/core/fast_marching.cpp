@@ -19,8 +19,6 @@ inline double corner_cos(double a, double b, double o) {
   return (a > 0 && b > 0) ? clamp_cos((a * a + b * b - o * o) / (2 * a * b)) : 1.0;
 }
 
-}  // namespace
-
 // The update with k = a·b·cos C = (a² + b² − |AB|²) / 2, all in the Gram matrix G of
 // x_A = A − C (length b) and x_B = B − C (length a) scaled by det G, so that one division and
 // one root remain: t solves 1ᵀQ1 t² − 2 1ᵀQd t + dᵀQd = 1 with Q = G⁻¹ = adj(G) / det G.
@@ -47,17 +45,12 @@ double triangle_update_gram(double da, double db, double a, double b, double k) 
   return edge;
 }
 
-double triangle_update(double da, double db, double a, double b, double cos_c) {
-  return triangle_update_gram(da, db, a, b, a * b * clamp_cos(cos_c));
-}
-
-// The circular update with k = a·b·cos C, in the frame A = (0, 0), B = (|AB|, 0), C above.
+// The circular update with k = a·b·cos C, in the frame A = (0, 0), B = (|AB|, 0), C above;
+// the planar one wherever no virtual source applies.
 double circular_update_gram(double da, double db, double a, double b, double k) {
-  const double edge = std::min(da + b, db + a);
-  if (!(a > 0 && b > 0) || !std::isfinite(da) || !std::isfinite(db)) return edge;
-  k = std::max(-a * b, std::min(a * b, k));
-  const double o2 = a * a + b * b - 2 * k, o = std::sqrt(std::max(o2, 0.0));
-  if (o > 0) {
+  const double ab = a * b, kc = std::max(-ab, std::min(ab, k));
+  const double o2 = a * a + b * b - 2 * kc, o = std::sqrt(std::max(o2, 0.0));
+  if (a > 0 && b > 0 && o > 0 && std::isfinite(da) && std::isfinite(db)) {
     const double cx = (b * b - a * a + o2) / (2 * o), cy2 = b * b - cx * cx;
     const double sx = (da * da - db * db + o2) / (2 * o), sy2 = da * da - sx * sx;
     // S exists when da, db and |AB| satisfy the triangle inequality (to round-off).
@@ -66,10 +59,16 @@ double circular_update_gram(double da, double db, double a, double b, double k) 
       const double t = std::hypot(cx - sx, cy - sy);
       const double xs = sx + (cx - sx) * (-sy) / (cy - sy);  // where S–C crosses the line AB
       const double slack = 1e-12 * o;
-      if (xs >= -slack && xs <= o + slack && t >= std::max(da, db)) return std::min(t, edge);
+      if (xs >= -slack && xs <= o + slack && t >= std::max(da, db)) return std::min({t, da + b, db + a});
     }
   }
   return triangle_update_gram(da, db, a, b, k);
+}
+
+}  // namespace
+
+double triangle_update(double da, double db, double a, double b, double cos_c) {
+  return triangle_update_gram(da, db, a, b, a * b * clamp_cos(cos_c));
 }
 
 double circular_update(double da, double db, double a, double b, double cos_c) {
