@@ -8,11 +8,14 @@
 
 #include "radix_heap.h"
 #include "require.h"
+#include "split_range.h"
+#include "zeroed_pages.h"
 
 namespace geodesia {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
 
 // ⟨a, D b⟩ for integer vectors and a row-major dim × dim matrix.
 inline double form(int dim, const double* D, const int* a, const int* b) {
@@ -35,37 +38,36 @@ bool is_spd(int dim, const double* D) {
 // H⁻¹ of a symmetric dim × dim matrix (row-major), by cofactors.
 void invert(int dim, const double* H, double* out) {
   if (dim == 2) {
-    const double det = H[0] * H[3] - H[1] * H[2];
-    out[0] = H[3] / det, out[1] = -H[1] / det, out[2] = -H[2] / det, out[3] = H[0] / det;
+    const double inv = 1 / (H[0] * H[3] - H[1] * H[2]);
+    out[0] = H[3] * inv, out[1] = -H[1] * inv, out[2] = -H[2] * inv, out[3] = H[0] * inv;
     return;
   }
   const double c00 = H[4] * H[8] - H[5] * H[7], c01 = H[5] * H[6] - H[3] * H[8], c02 = H[3] * H[7] - H[4] * H[6];
-  const double det = H[0] * c00 + H[1] * c01 + H[2] * c02;
-  out[0] = c00 / det, out[3] = c01 / det, out[6] = c02 / det;
-  out[1] = (H[2] * H[7] - H[1] * H[8]) / det, out[4] = (H[0] * H[8] - H[2] * H[6]) / det,
-  out[7] = (H[1] * H[6] - H[0] * H[7]) / det;
-  out[2] = (H[1] * H[5] - H[2] * H[4]) / det, out[5] = (H[2] * H[3] - H[0] * H[5]) / det,
-  out[8] = (H[0] * H[4] - H[1] * H[3]) / det;
+  const double inv = 1 / (H[0] * c00 + H[1] * c01 + H[2] * c02);
+  out[0] = c00 * inv, out[3] = c01 * inv, out[6] = c02 * inv;
+  out[1] = (H[2] * H[7] - H[1] * H[8]) * inv, out[4] = (H[0] * H[8] - H[2] * H[6]) * inv,
+  out[7] = (H[1] * H[6] - H[0] * H[7]) * inv;
+  out[2] = (H[1] * H[5] - H[2] * H[4]) * inv, out[5] = (H[2] * H[3] - H[0] * H[5]) * inv,
+  out[8] = (H[0] * H[4] - H[1] * H[3]) * inv;
 }
 
 }  // namespace
 
-int selling(int dim, const double* D, double rho[6], int e[6][3]) {
-  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
-  GEODESIA_REQUIRE(is_spd(dim, D), "metric tensor is not symmetric positive definite");
-  // An obtuse superbase: dim + 1 integer vectors summing to zero with ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j,
-  // reached from the canonical one by Selling's flips (each strictly lowers Σ‖b_i‖²_D).
+namespace {
+
+// Selling's reduction, in place: from a superbase b (dim + 1 integer vectors summing to zero)
+// to an obtuse one, ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j, by flips that each strictly lower Σ‖b_i‖²_D.
+// Neighbouring nodes of a smooth metric share their superbase, so starting from the previous
+// node's usually needs no flip at all.
+void reduce_superbase(int dim, const double* D, int b[4][3]) {
   const int m = dim + 1;
-  int b[4][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}, {0, 0, 0}};
-  if (dim == 3) b[2][2] = 1;
-  for (int a = 0; a < dim; ++a) b[dim][a] = -1;
   for (int iter = 0;; ++iter) {
     GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
     int fi = -1, fj = -1;
     for (int i = 0; i < m && fi < 0; ++i)
       for (int j = i + 1; j < m; ++j)
         if (form(dim, D, b[i], b[j]) > 0) { fi = i, fj = j; break; }
-    if (fi < 0) break;
+    if (fi < 0) return;
     // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
     // so the vectors still sum to zero.
     const int bi[3] = {b[fi][0], b[fi][1], b[fi][2]};
@@ -78,6 +80,15 @@ int selling(int dim, const double* D, double rho[6], int e[6][3]) {
       for (int a = 0; a < dim; ++a)
         GEODESIA_REQUIRE(std::abs(b[k][a]) < (1 << 20), "Selling's reduction diverged (metric too anisotropic)");
   }
+}
+
+void canonical_superbase(int dim, int b[4][3]) {
+  for (int k = 0; k < 4; ++k)
+    for (int a = 0; a < 3; ++a) b[k][a] = k == a && k < dim ? 1 : k == dim && a < dim ? -1 : 0;
+}
+
+// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b.
+int decompose(int dim, const double* D, const int b[4][3], double rho[6], int e[6][3]) {
   if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
     for (int k = 0; k < 3; ++k) {
       const int i = (k + 1) % 3, j = (k + 2) % 3;
@@ -100,6 +111,17 @@ int selling(int dim, const double* D, double rho[6], int e[6][3]) {
   return 6;
 }
 
+}  // namespace
+
+int selling(int dim, const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
+  GEODESIA_REQUIRE(is_spd(dim, D), "metric tensor is not symmetric positive definite");
+  int b[4][3];
+  canonical_superbase(dim, b);
+  reduce_superbase(dim, D, b);
+  return decompose(dim, D, b, rho, e);
+}
+
 AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
                                                      const AnisotropicGridOptions& o) {
   const int dim = o.dim;
@@ -118,12 +140,40 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
   for (int a = dim - 2; a >= 0; --a) stride[a] = stride[a + 1] * o.shape[a + 1];
   auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
   // Per node (one node when the metric is constant): the stencil of the rescaled dual metric
-  // D̃ = S⁻¹ H⁻¹ S⁻¹ (S = diag(spacing)), so that offsets are in index units.
+  // D̃ = S⁻¹ H⁻¹ S⁻¹ (S = diag(spacing)), so that offsets are in index units — its weights, its
+  // terms as linear index steps, and (for the obstacles' segment tests only) its offsets —
+  // and per node a bit per (term, sign) whose neighbour x ± e_k lies inside the grid and has
+  // a positive weight: the front then never divides an index back into coordinates.
   const std::int64_t n_stencils = o.constant_metric ? 1 : n;
-  std::vector<double> rho(static_cast<std::size_t>(K * n_stencils));
-  std::vector<std::int8_t> offs(static_cast<std::size_t>(K * 3 * n_stencils));
+  std::vector<double> rho;
+  std::vector<std::int32_t> step;  // |offset| < n < 2³¹
+  std::vector<std::int8_t> offs;
+  std::vector<std::uint16_t> inside;
+  assign_on_huge_pages(rho, static_cast<std::size_t>(K * n_stencils), 0.0);
+  assign_on_huge_pages(step, static_cast<std::size_t>(K * n_stencils), 0);
+  assign_on_huge_pages(offs, o.mask ? static_cast<std::size_t>(K * 3 * n_stencils) : 0, std::int8_t(0));
+  assign_on_huge_pages(inside, static_cast<std::size_t>(n), std::uint16_t(0));
+  auto bit = [](int k, int sign) { return 2 * k + (sign > 0); };  // per (term, sign)
+  auto inside_bits = [&](const std::int64_t* c, const double* w, const int (*e)[3]) {
+    unsigned bits = 0;
+    for (int k = 0; k < K; ++k)
+      for (int s = -1; s <= 1; s += 2) {
+        bool in = w[k] > 0;
+        for (int a = 0; a < dim; ++a) {
+          const std::int64_t ca = c[a] + s * e[k][a];
+          in = in && ca >= 0 && ca < o.shape[a];
+        }
+        bits |= unsigned(in) << bit(k, s);
+      }
+    return static_cast<std::uint16_t>(bits);
+  };
+  double scale[9];  // 1 / (h_a h_b)
+  for (int a = 0; a < dim; ++a)
+    for (int b = 0; b < dim; ++b) scale[dim * a + b] = 1 / (o.spacing[a] * o.spacing[b]);
   AnisotropicGridResult r;
-  for (std::int64_t i = 0; i < n_stencils; ++i) {
+  int longest[2] = {0, 0};  // per half of the nodes: the longest offset coordinate
+  // Node i's stencil from the superbase `base` (then node i's, the next node's start).
+  auto decompose_at = [&](std::int64_t i, int base[4][3], double* w, int (*e)[3], int& longest) {
     const double* H = tensor(i);
     for (int a = 0; a < dim; ++a)
       for (int b = a + 1; b < dim; ++b)
@@ -132,83 +182,102 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
     GEODESIA_REQUIRE(is_spd(dim, H), "metric at node " << i << " is not positive definite");
     double D[9];
     invert(dim, H, D);
-    for (int a = 0; a < dim; ++a)
-      for (int b = 0; b < dim; ++b) D[dim * a + b] /= o.spacing[a] * o.spacing[b];
-    double w[6];
-    int e[6][3];
-    selling(dim, D, w, e);
+    for (int a = 0; a < dd; ++a) D[a] *= scale[a];
+    reduce_superbase(dim, D, base);  // D is SPD with H (up to rounding: the reduction is guarded)
+    decompose(dim, D, base, w, e);
     for (int k = 0; k < K; ++k) {
       rho[K * i + k] = w[k];
+      std::int64_t d = 0;
       for (int a = 0; a < 3; ++a) {
         GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
-        offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
-        r.max_offset = std::max(r.max_offset, std::abs(e[k][a]));
+        if (o.mask) offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
+        longest = std::max(longest, std::abs(e[k][a]));
+        if (a < dim) d += e[k][a] * stride[a];
       }
+      step[K * i + k] = static_cast<std::int32_t>(d);
+    }
+  };
+  double w[6];  // a constant metric's one stencil
+  int e[6][3], base[4][3];
+  canonical_superbase(dim, base);
+  if (o.constant_metric) {
+    decompose_at(0, base, w, e, longest[0]);
+  } else {
+    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+      double node_w[6];
+      int node_e[6][3], start[4][3], node_longest = 0;  // a local: no false sharing
+      canonical_superbase(dim, start);
+      std::int64_t c[3] = {0, 0, 0};  // node i's coordinates, advanced with i
+      for (int a = 0; a < dim; ++a) c[a] = (begin / stride[a]) % o.shape[a];
+      for (std::int64_t i = begin; i < end; ++i) {
+        decompose_at(i, start, node_w, node_e, node_longest);
+        inside[i] = inside_bits(c, node_w, node_e);
+        for (int a = dim - 1; a >= 0 && ++c[a] == o.shape[a]; --a) c[a] = 0;
+      }
+      longest[half] = node_longest;
+    });
+  }
+  r.max_offset = std::max(longest[0], longest[1]);
+  if (o.constant_metric) {  // w and e: the one stencil; the bits whose offset stays inside, per axis
+    std::vector<std::uint16_t> along[3];
+    for (int a = 0; a < dim; ++a) {
+      along[a].resize(static_cast<std::size_t>(o.shape[a]));
+      for (std::int64_t x = 0; x < o.shape[a]; ++x) {
+        unsigned bits = 0;
+        for (int k = 0; k < K; ++k)
+          for (int s = -1; s <= 1; s += 2)
+            bits |= unsigned(w[k] > 0 && x + s * e[k][a] >= 0 && x + s * e[k][a] < o.shape[a]) << bit(k, s);
+        along[a][x] = static_cast<std::uint16_t>(bits);
+      }
+    }
+    std::int64_t c[3] = {0, 0, 0};  // node i's coordinates, advanced with i
+    for (std::int64_t i = 0; i < n; ++i) {
+      unsigned bits = along[0][c[0]] & along[1][c[1]];
+      if (dim == 3) bits &= along[2][c[2]];
+      inside[i] = static_cast<std::uint16_t>(bits);
+      for (int a = dim - 1; a >= 0 && ++c[a] == o.shape[a]; --a) c[a] = 0;
     }
   }
   auto stencil = [&](std::int64_t i) { return o.constant_metric ? 0 : i; };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
   auto term = [&](std::int64_t at, int k) { return &offs[3 * (K * stencil(at) + k)]; };
-  auto bit = [](int k, int sign) { return 2 * k + (sign > 0); };  // per (term, sign)
-  // Each stencil term as a linear index offset, and per node a bit per (term, sign) whose
-  // neighbour x ± e_k lies inside the grid: the front then never divides an index back into
-  // coordinates (64-bit divisions were most of an update).
-  std::vector<std::int32_t> step(static_cast<std::size_t>(K * n_stencils));  // |offset| < n < 2³¹
-  for (std::int64_t i = 0; i < K * n_stencils; ++i) {
-    const std::int8_t* e = &offs[3 * i];
-    std::int64_t d = 0;
-    for (int a = 0; a < dim; ++a) d += e[a] * stride[a];
-    step[i] = static_cast<std::int32_t>(d);
-  }
-  std::vector<std::uint16_t> inside(static_cast<std::size_t>(n), 0);
-  {
-    std::int64_t c[3] = {0, 0, 0};  // node i's coordinates, advanced with i
-    for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < K; ++k)
-        for (int s = -1; s <= 1; s += 2) {
-          const std::int8_t* e = term(i, k);
-          bool in = true;
-          for (int a = 0; a < dim; ++a) {
-            const std::int64_t ca = c[a] + s * e[a];
-            in = in && ca >= 0 && ca < o.shape[a];
-          }
-          if (in && rho[K * stencil(i) + k] > 0) inside[i] |= static_cast<std::uint16_t>(1u << bit(k, s));
-        }
-      for (int a = dim - 1; a >= 0 && ++c[a] == o.shape[a]; --a) c[a] = 0;
-    }
-  }
   // The node at x + sign · e_k, or -1 outside the grid (or for a zero-weight term).
   auto neighbour = [&](std::int64_t x, int k, int sign) -> std::int64_t {
     if (!(inside[x] >> bit(k, sign) & 1)) return -1;
     return x + sign * step[K * stencil(x) + k];
   };
   // Reverse stencils: accepting y updates every x that has y among its ± offsets. A constant
-  // metric needs none (x = y ∓ e_k).
+  // metric needs none (x = y ∓ e_k). Built by counting, then filling, each half of the ys on its
+  // own thread: the xs reaching a half lie within the longest step of it.
   std::vector<std::int32_t> rev_off, rev;
   std::vector<std::uint8_t> rev_bit;  // rev[i] reaches y through its (term, sign) bit rev_bit[i]
   if (!o.constant_metric) {
-    rev_off.assign(static_cast<std::size_t>(n) + 1, 0);
+    std::int64_t reach = 0;
+    for (std::int32_t d : step) reach = std::max<std::int64_t>(reach, std::abs(std::int64_t(d)));
+    assign_on_huge_pages(rev_off, static_cast<std::size_t>(n) + 1, 0);
+    std::vector<std::int32_t> cur;  // the next free entry of each y's list
     for (int pass = 0; pass < 2; ++pass) {
-      std::vector<std::int32_t> cur;
       if (pass == 1) {
         for (std::int64_t i = 0; i < n; ++i) rev_off[i + 1] += rev_off[i];
-        rev.resize(rev_off[n]);
-        rev_bit.resize(rev_off[n]);
+        assign_on_huge_pages(rev, static_cast<std::size_t>(rev_off[n]), 0);
+        assign_on_huge_pages(rev_bit, static_cast<std::size_t>(rev_off[n]), std::uint8_t(0));
         cur.assign(rev_off.begin(), rev_off.end() - 1);
       }
-      for (std::int64_t i = 0; i < n; ++i) {
-        for (int k = 0; k < K; ++k)
-          for (int s = -1; s <= 1; s += 2) {
-            const std::int64_t j = neighbour(i, k, s);
-            if (j < 0) continue;
-            if (pass == 0) {
-              ++rev_off[j + 1];
-            } else {
-              rev_bit[cur[j]] = static_cast<std::uint8_t>(bit(k, s));
-              rev[cur[j]++] = static_cast<std::int32_t>(i);
+      for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+        const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
+        for (std::int64_t i = first; i < last; ++i)
+          for (int k = 0; k < K; ++k)
+            for (int s = -1; s <= 1; s += 2) {
+              const std::int64_t j = neighbour(i, k, s);
+              if (j < begin || j >= end) continue;  // also j = -1: none
+              if (pass == 0) {
+                ++rev_off[j + 1];
+              } else {
+                rev_bit[cur[j]] = static_cast<std::uint8_t>(bit(k, s));
+                rev[cur[j]++] = static_cast<std::int32_t>(i);
+              }
             }
-          }
-      }
+      });
     }
   }
 
@@ -266,10 +335,12 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
 
   // One double per node: the accepted value (≥ 0) or the negated tentative one (−inf: far).
   // A tentative −0.0 (a seed exactly on a node) reads as 0: it is frozen, so that is final.
-  std::vector<double> value(static_cast<std::size_t>(n), -kInf);
-  r.label.assign(n, -1);
+  std::vector<double> value;
+  assign_on_huge_pages(value, static_cast<std::size_t>(n), -kInf);
+  assign_on_huge_pages(r.label, static_cast<std::size_t>(n), -1);
   constexpr std::uint8_t kComputed = 1, kFrozen = 2, kDeferred = 4;  // kDeferred: see `update`
-  std::vector<std::uint8_t> flags(static_cast<std::size_t>(n), 0);
+  std::vector<std::uint8_t> flags;
+  assign_on_huge_pages(flags, static_cast<std::size_t>(n), std::uint8_t(0));
   RadixHeap<std::int32_t, false, 8> heap;  // stale entries are skipped when they come out
   auto hnorm = [&](std::int64_t i, const double* v) {  // ‖v‖ in H at node i (physical units)
     const double* H = tensor(i);
@@ -336,8 +407,10 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
   };
   auto march = [&](auto n_terms) {
     constexpr int T = decltype(n_terms)::value;
+    constexpr int kAhead = 3;
     std::vector<Sums> pool;  // the front's sums, a slot per node from its first support to acceptance
-    std::vector<std::int32_t> free_slots, slot(static_cast<std::size_t>(n), -1);
+    std::vector<std::int32_t> free_slots, slot;
+    assign_on_huge_pages(slot, static_cast<std::size_t>(n), -1);
     // A node whose stencil neighbour waits in the front with a smaller key is updated again, to
     // a value no larger, when that neighbour is accepted (it comes first and visits the node),
     // so its push is deferred until then: most nodes are pushed once, not once per support.
@@ -411,6 +484,15 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
             if (x >= 0) visit(x, bit(k, -s), y, vy);
           }
       } else {
+        for (int a = 0; a < dim; ++a)
+          for (int sgn = -1; sgn <= 1; sgn += 2) {
+            const std::int64_t z = y + sgn * kAhead * stride[a];
+            if (z < 0 || z >= n) continue;
+            __builtin_prefetch(&rho[T * z]);
+            __builtin_prefetch(&step[T * z]);
+            __builtin_prefetch(&rev_off[z]);
+            __builtin_prefetch(&rev[rev_off[y]] + (z - y) * 2 * T);
+          }
         for (std::int32_t i = rev_off[y]; i < rev_off[y + 1]; ++i) visit(rev[i], rev_bit[i], y, vy);
       }
     }
