@@ -220,18 +220,21 @@ class Marcher {
   // Deferred pushes: a node whose neighbour waits in the queue with a smaller key is updated
   // again (to a value no larger) when that neighbour is accepted, which comes first, so its
   // push can wait until then: 1.25 pushes per node instead of 2.0 in 2D, 1.46 instead of 3.0
-  // in 3D (measured from a generic point seed), and a smaller queue. (Not with A*: its keys
-  // are not the values. Reading this off first_order's loads instead was no faster.)
+  // in 3D (measured from a generic point seed), and a smaller queue. The neighbour may itself
+  // be deferred: it waits on one with a smaller key still, a chain that ends in the queue, so
+  // every link is accepted first — no flag to read, no branch per neighbour (11 % faster in
+  // 2D, 20 % in 3D, the same values). (Not with A*: its keys are not the values. Reading this
+  // off first_order's loads instead was no faster.)
   template <bool Interior>
   bool has_earlier_neighbour(std::int64_t j, const std::int64_t* x, double key) const {
+    double earliest = kInf;
     for (int k = 0; k < D; ++k)
       for (int side = -1; side <= 1; side += 2) {
         if (!Interior && !inside(x[k] + side, k)) continue;
-        const std::int64_t m = j + side * stride_[k];
-        const double v = value_[m];  // < 0: −tentative of a node in the front (or far: −inf)
-        if (v < 0 && -v < key && !(flags_[m] & kDeferred)) return true;
+        const double v = value_[j + side * stride_[k]];  // < 0: −tentative of a node in the front (or far: −inf)
+        earliest = std::min(earliest, v < 0 ? -v : kInf);
       }
-    return false;
+    return earliest < key;
   }
 
   // A* (Peyré & Cohen §3.2): a lower bound of the remaining distance to the one target,
