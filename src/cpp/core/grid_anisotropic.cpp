@@ -18,14 +18,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
 
 // ⟨a, D b⟩ for integer vectors and a row-major dim × dim matrix.
-inline double form(int dim, const double* D, const int* a, const int* b) {
+template <int dim>
+inline double form(const double* D, const int* a, const int* b) {
   double s = 0;
   for (int i = 0; i < dim; ++i)
     for (int j = 0; j < dim; ++j) s += D[dim * i + j] * a[i] * b[j];
   return s;
 }
 
-bool is_spd(int dim, const double* D) {
+template <int dim>
+bool is_spd(const double* D) {
   for (int i = 0; i < dim * dim; ++i)
     if (!std::isfinite(D[i])) return false;
   if (dim == 2) return D[0] > 0 && D[0] * D[3] - D[1] * D[2] > 0;
@@ -36,7 +38,8 @@ bool is_spd(int dim, const double* D) {
 }
 
 // H⁻¹ of a symmetric dim × dim matrix (row-major), by cofactors.
-void invert(int dim, const double* H, double* out) {
+template <int dim>
+void invert(const double* H, double* out) {
   if (dim == 2) {
     const double inv = 1 / (H[0] * H[3] - H[1] * H[2]);
     out[0] = H[3] * inv, out[1] = -H[1] * inv, out[2] = -H[2] * inv, out[3] = H[0] * inv;
@@ -59,14 +62,15 @@ namespace {
 // to an obtuse one, ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j, by flips that each strictly lower Σ‖b_i‖²_D.
 // Neighbouring nodes of a smooth metric share their superbase, so starting from the previous
 // node's usually needs no flip at all.
-void reduce_superbase(int dim, const double* D, int b[4][3]) {
+template <int dim>
+void reduce_superbase(const double* D, int b[4][3]) {
   const int m = dim + 1;
   for (int iter = 0;; ++iter) {
     GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
     int fi = -1, fj = -1;
     for (int i = 0; i < m && fi < 0; ++i)
       for (int j = i + 1; j < m; ++j)
-        if (form(dim, D, b[i], b[j]) > 0) { fi = i, fj = j; break; }
+        if (form<dim>(D, b[i], b[j]) > 0) { fi = i, fj = j; break; }
     if (fi < 0) return;
     // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
     // so the vectors still sum to zero.
@@ -82,17 +86,19 @@ void reduce_superbase(int dim, const double* D, int b[4][3]) {
   }
 }
 
-void canonical_superbase(int dim, int b[4][3]) {
+template <int dim>
+void canonical_superbase(int b[4][3]) {
   for (int k = 0; k < 4; ++k)
     for (int a = 0; a < 3; ++a) b[k][a] = k == a && k < dim ? 1 : k == dim && a < dim ? -1 : 0;
 }
 
 // D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b.
-int decompose(int dim, const double* D, const int b[4][3], double rho[6], int e[6][3]) {
+template <int dim>
+int decompose(const double* D, const int b[4][3], double rho[6], int e[6][3]) {
   if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
     for (int k = 0; k < 3; ++k) {
       const int i = (k + 1) % 3, j = (k + 2) % 3;
-      rho[k] = -form(2, D, b[i], b[j]);
+      rho[k] = -form<2>(D, b[i], b[j]);
       e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
     }
     return 3;
@@ -105,7 +111,7 @@ int decompose(int dim, const double* D, const int b[4][3], double rho[6], int e[
         if (q != i && q != j) kl[c++] = q;
       const int* u = b[kl[0]];
       const int* v = b[kl[1]];
-      rho[t] = -form(3, D, b[i], b[j]);
+      rho[t] = -form<3>(D, b[i], b[j]);
       e[t][0] = u[1] * v[2] - u[2] * v[1], e[t][1] = u[2] * v[0] - u[0] * v[2], e[t][2] = u[0] * v[1] - u[1] * v[0];
     }
   return 6;
@@ -113,19 +119,28 @@ int decompose(int dim, const double* D, const int b[4][3], double rho[6], int e[
 
 }  // namespace
 
-int selling(int dim, const double* D, double rho[6], int e[6][3]) {
-  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
-  GEODESIA_REQUIRE(is_spd(dim, D), "metric tensor is not symmetric positive definite");
+namespace {
+
+template <int dim>
+int selling_of(const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(is_spd<dim>(D), "metric tensor is not symmetric positive definite");
   int b[4][3];
-  canonical_superbase(dim, b);
-  reduce_superbase(dim, D, b);
-  return decompose(dim, D, b, rho, e);
+  canonical_superbase<dim>(b);
+  reduce_superbase<dim>(D, b);
+  return decompose<dim>(D, b, rho, e);
 }
 
-AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
-                                                     const AnisotropicGridOptions& o) {
-  const int dim = o.dim;
-  GEODESIA_REQUIRE(dim == 2 || dim == 3, "anisotropic marching is 2D or 3D");
+}  // namespace
+
+int selling(int dim, const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
+  return dim == 2 ? selling_of<2>(D, rho, e) : selling_of<3>(D, rho, e);
+}
+
+namespace {
+
+template <int dim>
+AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
   std::int64_t n = 1;
   for (int a = 0; a < dim; ++a) {
     GEODESIA_REQUIRE(o.shape[a] >= 1 && o.shape[a] < (std::int64_t(1) << 31), "grid shape is invalid");
@@ -135,7 +150,7 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
   }
   GEODESIA_REQUIRE(o.metric != nullptr, "a metric is required");
   const int dd = dim * dim;
-  const int K = dim == 2 ? 3 : 6;
+  constexpr int K = dim == 2 ? 3 : 6;
   std::int64_t stride[3] = {1, 1, 1};
   for (int a = dim - 2; a >= 0; --a) stride[a] = stride[a + 1] * o.shape[a + 1];
   auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
@@ -179,12 +194,12 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       for (int b = a + 1; b < dim; ++b)
         GEODESIA_REQUIRE(std::abs(H[dim * a + b] - H[dim * b + a]) <= 1e-12 * (std::abs(H[0]) + std::abs(H[dd - 1])),
                          "metric at node " << i << " is not symmetric");
-    GEODESIA_REQUIRE(is_spd(dim, H), "metric at node " << i << " is not positive definite");
+    GEODESIA_REQUIRE(is_spd<dim>(H), "metric at node " << i << " is not positive definite");
     double D[9];
-    invert(dim, H, D);
+    invert<dim>(H, D);
     for (int a = 0; a < dd; ++a) D[a] *= scale[a];
-    reduce_superbase(dim, D, base);  // D is SPD with H (up to rounding: the reduction is guarded)
-    decompose(dim, D, base, w, e);
+    reduce_superbase<dim>(D, base);  // D is SPD with H (up to rounding: the reduction is guarded)
+    decompose<dim>(D, base, w, e);
     for (int k = 0; k < K; ++k) {
       rho[K * i + k] = w[k];
       std::int64_t d = 0;
@@ -199,14 +214,14 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
   };
   double w[6];  // a constant metric's one stencil
   int e[6][3], base[4][3];
-  canonical_superbase(dim, base);
+  canonical_superbase<dim>(base);
   if (o.constant_metric) {
     decompose_at(0, base, w, e, longest[0]);
   } else {
     for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
       double node_w[6];
       int node_e[6][3], start[4][3], node_longest = 0;  // a local: no false sharing
-      canonical_superbase(dim, start);
+      canonical_superbase<dim>(start);
       std::int64_t c[3] = {0, 0, 0};  // node i's coordinates, advanced with i
       for (int a = 0; a < dim; ++a) c[a] = (begin / stride[a]) % o.shape[a];
       for (std::int64_t i = begin; i < end; ++i) {
@@ -497,14 +512,21 @@ AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedP
       }
     }
   };
-  if (dim == 2) march(std::integral_constant<int, 3>{});
-  else march(std::integral_constant<int, 6>{});
+  march(std::integral_constant<int, K>{});
   if (!track_labels && !seeds.empty())
     for (std::int64_t i = 0; i < n; ++i) r.label[i] = flags[i] & kComputed ? seeds.front().label : -1;
   for (std::int64_t i = 0; i < n; ++i)
     if (!(flags[i] & kComputed) || value[i] > o.max_distance) value[i] = kInf, r.label[i] = -1;
   r.distance = std::move(value);
   return r;
+}
+
+}  // namespace
+
+AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
+                                                     const AnisotropicGridOptions& options) {
+  GEODESIA_REQUIRE(options.dim == 2 || options.dim == 3, "anisotropic marching is 2D or 3D");
+  return options.dim == 2 ? march_on_grid<2>(seeds, options) : march_on_grid<3>(seeds, options);
 }
 
 }  // namespace geodesia
