@@ -227,6 +227,42 @@ def test_nested_factor_solves_the_matrix_and_its_block(backend, dominant, n_oute
             gd.linalg.factorize_nested(sp.diags([1.0, -1.0, 2.0, 3.0]).tocsc(), np.array([0, 1, 2]), backend)
 
 
+@pytest.mark.parametrize("backend", gd.linalg.available_backends())
+@pytest.mark.parametrize("dominant", [True, False])
+def test_own_solves_change_no_answer(backend, dominant):
+    """use_own_solves (CVXOPT: the factor taken out for our supernodal sweeps, which skip the
+    rows a sparse right-hand side leaves zero) gives the same solutions, sparse or dense."""
+    n = 600
+    A = _spd(n, dominant)
+    rng = np.random.default_rng(2)
+    inner = np.sort(rng.permutation(n)[:590])
+    f, g = gd.linalg.factorize(A, backend), gd.linalg.factorize_nested(A, inner, backend)
+    point, dense = np.zeros(n), rng.normal(size=n)
+    point[17] = 1.0
+    def solves():
+        return [f.solve(point), f.solve(dense), g.solve_mean(point), *g.solve_both(dense)]
+    before = solves()
+    f.use_own_solves()
+    g.use_own_solves()
+    for x, y in zip(before, solves()):
+        np.testing.assert_allclose(y, x, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(A @ f.solve(point), point, atol=1e-9)
+
+
+@pytest.mark.parametrize("boundary", ["average", "neumann"])
+def test_heat_solves_on_own_factors_equal_cvxopts(boundary, monkeypatch):
+    """Large meshes solve single heat queries on our own factor: the same distances."""
+    from geodesia.distance import heat
+
+    m = gd.examples.plane_with_hole()
+    monkeypatch.setattr(heat, "_OWN_HEAT_SOLVES_FROM", 10**9)
+    ref = gd.HeatSolver(m, boundary=boundary)
+    monkeypatch.setattr(heat, "_OWN_HEAT_SOLVES_FROM", 0)
+    own = gd.HeatSolver(m, boundary=boundary)
+    for src in (0, [3, 40], gd.SurfacePoint(5, [0.2, 0.3, 0.5])):
+        np.testing.assert_allclose(own.distance(src), ref.distance(src), rtol=1e-10, atol=1e-12)
+
+
 @pytest.mark.parametrize("boundary", ["average", "dirichlet", "neumann"])
 def test_underflow_far_from_the_source_is_reported(boundary):
     """A long strip and a tiny t: the heat underflows to 0 beyond ~150 edges; every boundary

@@ -48,13 +48,26 @@ def _installed(module: str) -> bool:  # find_spec stats the file system: once pe
     return importlib.util.find_spec(module) is not None
 
 
-class Factor:
+class _OwnSolves:
+    _own_solves: Callable[[], None] | None = None
+
+    def use_own_solves(self) -> None:
+        """From now on solve with geodesia's supernodal sweeps where the backend allows it (CVXOPT:
+        its factor is taken out now, once; else nothing changes). They skip the rows that a sparse
+        right-hand side leaves zero, so a point source's forward half sweeps its path only."""
+        if self._own_solves is not None:
+            self._own_solves()
+
+
+class Factor(_OwnSolves):
     """A factorised SPD matrix: ``solve(b)`` for b of shape (n,) or (n, k)."""
 
-    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray], np.ndarray]):
+    def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray], np.ndarray],
+                 own_solves: Callable[[], None] | None = None):
         self.backend = backend
         self.n = n
         self._solve = solve
+        self._own_solves = own_solves
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         b = np.ascontiguousarray(b, dtype=np.float64)
@@ -224,6 +237,12 @@ class _CvxoptFactor:
         self.F, self.n, self.simplicial = F, n, simplicial
         self.ours = None
 
+    def take_out(self) -> None:
+        """Our own solves from now on, one right-hand side or many."""
+        with _CVXOPT_LOCK:
+            if self.ours is None:
+                self.ours = self._take_out()
+
     def steps(self, b: np.ndarray, steps: str) -> np.ndarray:
         """The steps of `_core.SupernodalFactor.apply` (P, L⁻¹, D⁻¹, L⁻ᵀ, Pᵀ) on (n, k) b."""
         import cvxopt
@@ -264,21 +283,22 @@ def _cvxopt_solver(F, n: int, simplicial: bool) -> Factor:
     def solve(b: np.ndarray) -> np.ndarray:
         return factor.steps(b.reshape(n, -1), "pfdbu").reshape(b.shape)
 
-    return Factor("cvxopt", n, solve)
+    return Factor("cvxopt", n, solve, own_solves=factor.take_out)
 
 
-class NestedFactor:
+class NestedFactor(_OwnSolves):
     """A factorised SPD matrix A and, with it, its principal block A[inner][:, inner]:
     ``solve_both(b)`` returns (A⁻¹b, y) with y[inner] = A[inner][:, inner]⁻¹ b[inner] and 0
     elsewhere (a Dirichlet problem beside its Neumann one); ``solve_mean(b)`` their mean, which
     costs one solve on a shared factor."""
 
     def __init__(self, backend: str, n: int, solve: Callable[[np.ndarray, bool], tuple[np.ndarray, ...]],
-                 shared: bool):
+                 shared: bool, own_solves: Callable[[], None] | None = None):
         self.backend = backend
         self.n = n
         self.shared = shared  # one factorisation serves both
         self._solve = solve  # (b, mean) -> (x, y), or (mean,)
+        self._own_solves = own_solves
 
     def solve_both(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self._checked(b, False, "solve_both")
@@ -329,7 +349,11 @@ def factorize_nested(a: sp.spmatrix, inner: np.ndarray, backend: str = "auto") -
             y[inner] = part.solve(b[inner])
             return (0.5 * (x + y),) if mean else (x, y)
 
-        return NestedFactor(full.backend, n, solve, shared=False)
+        def own_solves() -> None:
+            full.use_own_solves()
+            part.use_own_solves()
+
+        return NestedFactor(full.backend, n, solve, shared=False, own_solves=own_solves)
     return _cvxopt_nested(a, n, block, inner, outer, simplicial)
 
 
@@ -357,7 +381,7 @@ def _cvxopt_nested(a, n, block, inner, outer, simplicial: bool) -> NestedFactor:
             return (out.reshape(b.shape),)
         return out[:, :k].reshape(b.shape), out[:, k:].reshape(b.shape)
 
-    return NestedFactor("cvxopt", n, solve, shared=True)
+    return NestedFactor("cvxopt", n, solve, shared=True, own_solves=factor.take_out)
 
 
 def _cholmod(a: sp.csc_matrix, n: int) -> Factor:

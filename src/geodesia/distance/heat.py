@@ -27,6 +27,7 @@ __all__ = ["HeatSolver"]
 
 _BOUNDARY = ("neumann", "dirichlet", "average")
 _LAPLACIANS = ("intrinsic_delaunay", "cotan")
+_OWN_HEAT_SOLVES_FROM = 20_000  # unknowns: see HeatSolver.__init__
 
 
 class HeatSolver:
@@ -136,6 +137,12 @@ class HeatSolver:
         else:  # the Dirichlet heat matrix is the interior block of the Neumann one
             self._heat = factorize_nested(heat, self._interior, backend)
             self._poisson = factorize(poisson, backend)
+        # Point sources make sparse heat right-hand sides: our own supernodal solves sweep their
+        # forward half along the sources' paths only, for taking the factor out of CVXOPT now
+        # (single solves 0.82-0.90x on face and the bunny, 0.86x on the macaque, for 22 ms and
+        # 0.29 s at set-up). Below, CVXOPT's call is the quicker (spot: 0.26 against 0.33 ms).
+        if n >= _OWN_HEAT_SOLVES_FROM:
+            self._heat.use_own_solves()
         self.backend = self._heat.backend
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._n_components = mesh.n_components
