@@ -17,15 +17,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
 
-// ⟨a, D b⟩ for integer vectors and a row-major dim × dim matrix.
-template <int dim>
-inline double form(const double* D, const int* a, const int* b) {
-  double s = 0;
-  for (int i = 0; i < dim; ++i)
-    for (int j = 0; j < dim; ++j) s += D[dim * i + j] * a[i] * b[j];
-  return s;
-}
-
 template <int dim>
 bool is_spd(const double* D) {
   for (int i = 0; i < dim * dim; ++i)
@@ -58,19 +49,38 @@ void invert(const double* H, double* out) {
 
 namespace {
 
-// Selling's reduction, in place: from a superbase b (dim + 1 integer vectors summing to zero)
-// to an obtuse one, ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j, by flips that each strictly lower Σ‖b_i‖²_D.
-// Neighbouring nodes of a smooth metric share their superbase, so starting from the previous
-// node's usually needs no flip at all.
+// f[i][j] = ⟨b_i, D b_j⟩ for i < j ≤ dim, through D b_j once per vector.
 template <int dim>
-void reduce_superbase(const double* D, int b[4][3]) {
+void pair_forms(const double* D, const int b[4][3], double f[4][4]) {
+  double Db[4][3];
+  for (int j = 0; j <= dim; ++j)
+    for (int r = 0; r < dim; ++r) {
+      double s = 0;
+      for (int c = 0; c < dim; ++c) s += D[dim * r + c] * b[j][c];
+      Db[j][r] = s;
+    }
+  for (int i = 0; i <= dim; ++i)
+    for (int j = i + 1; j <= dim; ++j) {
+      double s = 0;
+      for (int r = 0; r < dim; ++r) s += b[i][r] * Db[j][r];
+      f[i][j] = s;
+    }
+}
+
+// Selling's reduction, in place: from a superbase b (dim + 1 integer vectors summing to zero)
+// to an obtuse one, ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j, by flips that each strictly lower Σ‖b_i‖²_D;
+// f: its pair forms. Neighbouring nodes of a smooth metric share their superbase, so starting
+// from the previous node's usually needs no flip at all.
+template <int dim>
+void reduce_superbase(const double* D, int b[4][3], double f[4][4]) {
   const int m = dim + 1;
   for (int iter = 0;; ++iter) {
     GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
+    pair_forms<dim>(D, b, f);
     int fi = -1, fj = -1;
     for (int i = 0; i < m && fi < 0; ++i)
       for (int j = i + 1; j < m; ++j)
-        if (form<dim>(D, b[i], b[j]) > 0) { fi = i, fj = j; break; }
+        if (f[i][j] > 0) { fi = i, fj = j; break; }
     if (fi < 0) return;
     // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
     // so the vectors still sum to zero.
@@ -92,13 +102,13 @@ void canonical_superbase(int b[4][3]) {
     for (int a = 0; a < 3; ++a) b[k][a] = k == a && k < dim ? 1 : k == dim && a < dim ? -1 : 0;
 }
 
-// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b.
+// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b and its pair forms f.
 template <int dim>
-int decompose(const double* D, const int b[4][3], double rho[6], int e[6][3]) {
+int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3]) {
   if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
     for (int k = 0; k < 3; ++k) {
       const int i = (k + 1) % 3, j = (k + 2) % 3;
-      rho[k] = -form<2>(D, b[i], b[j]);
+      rho[k] = -f[std::min(i, j)][std::max(i, j)];
       e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
     }
     return 3;
@@ -111,7 +121,7 @@ int decompose(const double* D, const int b[4][3], double rho[6], int e[6][3]) {
         if (q != i && q != j) kl[c++] = q;
       const int* u = b[kl[0]];
       const int* v = b[kl[1]];
-      rho[t] = -form<3>(D, b[i], b[j]);
+      rho[t] = -f[i][j];
       e[t][0] = u[1] * v[2] - u[2] * v[1], e[t][1] = u[2] * v[0] - u[0] * v[2], e[t][2] = u[0] * v[1] - u[1] * v[0];
     }
   return 6;
@@ -125,9 +135,10 @@ template <int dim>
 int selling_of(const double* D, double rho[6], int e[6][3]) {
   GEODESIA_REQUIRE(is_spd<dim>(D), "metric tensor is not symmetric positive definite");
   int b[4][3];
+  double f[4][4];
   canonical_superbase<dim>(b);
-  reduce_superbase<dim>(D, b);
-  return decompose<dim>(D, b, rho, e);
+  reduce_superbase<dim>(D, b, f);
+  return decompose<dim>(b, f, rho, e);
 }
 
 }  // namespace
@@ -166,7 +177,7 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
   std::vector<std::uint16_t> inside;
   assign_on_huge_pages(rho, static_cast<std::size_t>(K * n_stencils), 0.0);
   assign_on_huge_pages(step, static_cast<std::size_t>(K * n_stencils), 0);
-  assign_on_huge_pages(offs, o.mask ? static_cast<std::size_t>(K * 3 * n_stencils) : 0, std::int8_t(0));
+  assign_on_huge_pages(offs, static_cast<std::size_t>(K * 3 * n_stencils), std::int8_t(0));
   assign_on_huge_pages(inside, static_cast<std::size_t>(n), std::uint16_t(0));
   auto bit = [](int k, int sign) { return 2 * k + (sign > 0); };  // per (term, sign)
   auto inside_bits = [&](const std::int64_t* c, const double* w, const int (*e)[3]) {
@@ -198,14 +209,15 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
     double D[9];
     invert<dim>(H, D);
     for (int a = 0; a < dd; ++a) D[a] *= scale[a];
-    reduce_superbase<dim>(D, base);  // D is SPD with H (up to rounding: the reduction is guarded)
-    decompose<dim>(D, base, w, e);
+    double f[4][4];
+    reduce_superbase<dim>(D, base, f);  // D is SPD with H (up to rounding: the reduction is guarded)
+    decompose<dim>(base, f, w, e);
     for (int k = 0; k < K; ++k) {
       rho[K * i + k] = w[k];
       std::int64_t d = 0;
       for (int a = 0; a < 3; ++a) {
         GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
-        if (o.mask) offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
+        offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
         longest = std::max(longest, std::abs(e[k][a]));
         if (a < dim) d += e[k][a] * stride[a];
       }
@@ -261,38 +273,100 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
     if (!(inside[x] >> bit(k, sign) & 1)) return -1;
     return x + sign * step[K * stencil(x) + k];
   };
-  // Reverse stencils: accepting y updates every x that has y among its ± offsets. A constant
-  // metric needs none (x = y ∓ e_k). Built by counting, then filling, each half of the ys on its
-  // own thread: the xs reaching a half lie within the longest step of it.
+  // Accepting y updates every x that has y among its ± offsets. A constant metric needs no list
+  // of them (x = y ∓ e_k), nor does a *regular* node: one whose every node within the longest
+  // offset R shares its stencil (offsets in the same order, the same zero weights), since the
+  // nodes reaching it are then exactly y ∓ e_k(y). Smooth metrics share their superbase over
+  // wide regions (the warm-started reduction keeps its order too), so most nodes are regular,
+  // flagged in their inside bits; the others get reverse lists.
+  constexpr std::uint16_t kIrregular = 1u << 15;  // above the 2K ≤ 12 (term, sign) bits
   std::vector<std::int32_t> rev_off, rev;
   std::vector<std::uint8_t> rev_bit;  // rev[i] reaches y through its (term, sign) bit rev_bit[i]
   if (!o.constant_metric) {
-    std::int64_t reach = 0;
-    for (std::int32_t d : step) reach = std::max<std::int64_t>(reach, std::abs(std::int64_t(d)));
-    assign_on_huge_pages(rev_off, static_cast<std::size_t>(n) + 1, 0);
-    std::vector<std::int32_t> cur;  // the next free entry of each y's list
-    for (int pass = 0; pass < 2; ++pass) {
-      if (pass == 1) {
-        for (std::int64_t i = 0; i < n; ++i) rev_off[i + 1] += rev_off[i];
-        assign_on_huge_pages(rev, static_cast<std::size_t>(rev_off[n]), 0);
-        assign_on_huge_pages(rev_bit, static_cast<std::size_t>(rev_off[n]), std::uint8_t(0));
-        cur.assign(rev_off.begin(), rev_off.end() - 1);
+    const int R = r.max_offset;
+    auto same_stencil = [&](std::int64_t x, std::int64_t y) {
+      for (int k = 0; k < K; ++k) {
+        if ((rho[K * x + k] > 0) != (rho[K * y + k] > 0)) return false;
+        for (int a = 0; a < dim; ++a)
+          if (offs[3 * (K * x + k) + a] != offs[3 * (K * y + k) + a]) return false;
       }
+      return true;
+    };
+    // Bit a of change[x]: x and x + 1_a differ. Spread over the box of pairs inside [y − R, y + R]
+    // (x_a ∈ [y_a − R, y_a + R − 1], x_b ∈ [y_b − R, y_b + R]) by one OR filter per axis.
+    std::vector<std::uint8_t> change(static_cast<std::size_t>(n), 0), spread(static_cast<std::size_t>(n));
+    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+      std::int64_t c[3] = {0, 0, 0};
+      for (int a = 0; a < dim; ++a) c[a] = (begin / stride[a]) % o.shape[a];
+      for (std::int64_t x = begin; x < end; ++x) {
+        for (int a = 0; a < dim; ++a)
+          if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + stride[a])) change[x] |= std::uint8_t(1u << a);
+        for (int a = dim - 1; a >= 0 && ++c[a] == o.shape[a]; --a) c[a] = 0;
+      }
+    });
+    // out[y] = OR of in[y + t·stride_b] over t ∈ [−R, R] (the +R end without `drop_at_end`'s bit).
+    auto or_filter = [&](const std::vector<std::uint8_t>& in, std::vector<std::uint8_t>& out, int b, unsigned drop_at_end) {
       for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
-        const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
-        for (std::int64_t i = first; i < last; ++i)
-          for (int k = 0; k < K; ++k)
-            for (int s = -1; s <= 1; s += 2) {
-              const std::int64_t j = neighbour(i, k, s);
-              if (j < begin || j >= end) continue;  // also j = -1: none
-              if (pass == 0) {
-                ++rev_off[j + 1];
-              } else {
-                rev_bit[cur[j]] = static_cast<std::uint8_t>(bit(k, s));
-                rev[cur[j]++] = static_cast<std::int32_t>(i);
-              }
-            }
+        // y's coordinate b, and how far y is into its run of stride_b nodes with that coordinate
+        std::int64_t cb = (begin / stride[b]) % o.shape[b], run = begin % stride[b];
+        for (std::int64_t y = begin; y < end; ++y) {
+          unsigned bits = 0;
+          const std::int64_t lo = std::max<std::int64_t>(-R, -cb), hi = std::min<std::int64_t>(R, o.shape[b] - 1 - cb);
+          for (std::int64_t t = lo; t <= hi; ++t) bits |= in[y + t * stride[b]] & (t == R ? ~drop_at_end : ~0u);
+          out[y] = static_cast<std::uint8_t>(bits);
+          if (++run == stride[b]) run = 0, cb = cb + 1 == o.shape[b] ? 0 : cb + 1;
+        }
       });
+    };
+    std::int64_t n_irregular = 0;
+    if (R > 0) {
+      for (int b = 0; b < dim; ++b) {
+        or_filter(change, spread, b, 1u << b);
+        change.swap(spread);
+      }
+      for (std::int64_t y = 0; y < n; ++y)
+        if (change[y]) inside[y] |= kIrregular, ++n_irregular;
+      r.irregular = n_irregular;
+    }
+    if (n_irregular > 0) {
+      // The xs that may reach an irregular node: within R of one.
+      for (std::int64_t y = 0; y < n; ++y) change[y] = (inside[y] & kIrregular) != 0;
+      for (int b = 0; b < dim; ++b) {
+        or_filter(change, spread, b, 0);
+        change.swap(spread);
+      }
+      const std::vector<std::uint8_t>& near = change;
+      std::int64_t reach = 0;
+      for (std::int32_t d : step) reach = std::max<std::int64_t>(reach, std::abs(std::int64_t(d)));
+      assign_on_huge_pages(rev_off, static_cast<std::size_t>(n) + 1, 0);
+      std::vector<std::int32_t> cur;  // the next free entry of each y's list
+      for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 1) {
+          for (std::int64_t i = 0; i < n; ++i) rev_off[i + 1] += rev_off[i];
+          assign_on_huge_pages(rev, static_cast<std::size_t>(rev_off[n]), 0);
+          assign_on_huge_pages(rev_bit, static_cast<std::size_t>(rev_off[n]), std::uint8_t(0));
+          cur.assign(rev_off.begin(), rev_off.end() - 1);
+        }
+        // Each half of the ys on its own thread: the xs reaching a half lie within the longest
+        // step of it.
+        for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+          const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
+          for (std::int64_t i = first; i < last; ++i) {
+            if (!near[i]) continue;
+            for (int k = 0; k < K; ++k)
+              for (int s = -1; s <= 1; s += 2) {
+                const std::int64_t j = neighbour(i, k, s);
+                if (j < begin || j >= end || !(inside[j] & kIrregular)) continue;  // also j = -1: none
+                if (pass == 0) {
+                  ++rev_off[j + 1];
+                } else {
+                  rev_bit[cur[j]] = static_cast<std::uint8_t>(bit(k, s));
+                  rev[cur[j]++] = static_cast<std::int32_t>(i);
+                }
+              }
+          }
+        });
+      }
     }
   }
 
@@ -492,22 +566,21 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
       ++r.accepted;
       if (slot[y] >= 0) free_slots.push_back(slot[y]), slot[y] = -1;
       if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
-      if (o.constant_metric) {
-        for (int k = 0; k < T; ++k)
-          for (int s = -1; s <= 1; s += 2) {
-            const std::int64_t x = neighbour(y, k, s);
-            if (x >= 0) visit(x, bit(k, -s), y, vy);
-          }
-      } else {
+      if (!o.constant_metric)  // the per-node lines the front needs next, a few cells ahead
         for (int a = 0; a < dim; ++a)
           for (int sgn = -1; sgn <= 1; sgn += 2) {
             const std::int64_t z = y + sgn * kAhead * stride[a];
             if (z < 0 || z >= n) continue;
             __builtin_prefetch(&rho[T * z]);
             __builtin_prefetch(&step[T * z]);
-            __builtin_prefetch(&rev_off[z]);
-            __builtin_prefetch(&rev[rev_off[y]] + (z - y) * 2 * T);
           }
+      if (!(inside[y] & kIrregular)) {  // the nodes reaching y: y's own stencil, reversed
+        for (int k = 0; k < T; ++k)
+          for (int s = -1; s <= 1; s += 2) {
+            const std::int64_t x = neighbour(y, k, s);
+            if (x >= 0) visit(x, bit(k, -s), y, vy);
+          }
+      } else {
         for (std::int32_t i = rev_off[y]; i < rev_off[y + 1]; ++i) visit(rev[i], rev_bit[i], y, vy);
       }
     }
