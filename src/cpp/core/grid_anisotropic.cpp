@@ -427,7 +427,7 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
   std::vector<double> value;
   assign_on_huge_pages(value, static_cast<std::size_t>(n), -kInf);
   assign_on_huge_pages(r.label, static_cast<std::size_t>(n), -1);
-  constexpr std::uint8_t kComputed = 1, kFrozen = 2, kDeferred = 4;  // kDeferred: see `update`
+  constexpr std::uint8_t kComputed = 1, kFrozen = 2, kDeferred = 4;  // kDeferred: see push_or_defer
   std::vector<std::uint8_t> flags;
   assign_on_huge_pages(flags, static_cast<std::size_t>(n), std::uint8_t(0));
   RadixHeap<std::int32_t, false, 8> heap;  // stale entries are skipped when they come out
