@@ -21,6 +21,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/sweep_partition.cpp
   src/cpp/core/grid_marching.cpp
   src/cpp/core/grid_anisotropic.cpp
+  src/cpp/core/grid_stencils.cpp
   src/cpp/core/trace_geodesic.cpp
   src/cpp/core/exact_path.cpp
   src/cpp/core/signpost_triangulation.cpp

@@ -1,0 +1,396 @@
+#include "grid_stencils.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+
+#include "require.h"
+#include "split_range.h"
+#include "zeroed_pages.h"
+
+namespace geodesia {
+namespace {
+
+constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
+
+template <int dim>
+bool is_spd(const double* D) {
+  for (int i = 0; i < dim * dim; ++i)
+    if (!std::isfinite(D[i])) return false;
+  if (dim == 2) return D[0] > 0 && D[0] * D[3] - D[1] * D[2] > 0;
+  const double m2 = D[0] * D[4] - D[1] * D[3];
+  const double det = D[0] * (D[4] * D[8] - D[5] * D[7]) - D[1] * (D[3] * D[8] - D[5] * D[6]) +
+                     D[2] * (D[3] * D[7] - D[4] * D[6]);
+  return D[0] > 0 && m2 > 0 && det > 0;
+}
+
+// H⁻¹ of a symmetric dim × dim matrix (row-major), by cofactors.
+template <int dim>
+void invert(const double* H, double* out) {
+  if (dim == 2) {
+    const double inv = 1 / (H[0] * H[3] - H[1] * H[2]);
+    out[0] = H[3] * inv, out[1] = -H[1] * inv, out[2] = -H[2] * inv, out[3] = H[0] * inv;
+    return;
+  }
+  const double c00 = H[4] * H[8] - H[5] * H[7], c01 = H[5] * H[6] - H[3] * H[8], c02 = H[3] * H[7] - H[4] * H[6];
+  const double inv = 1 / (H[0] * c00 + H[1] * c01 + H[2] * c02);
+  out[0] = c00 * inv, out[3] = c01 * inv, out[6] = c02 * inv;
+  out[1] = (H[2] * H[7] - H[1] * H[8]) * inv, out[4] = (H[0] * H[8] - H[2] * H[6]) * inv,
+  out[7] = (H[1] * H[6] - H[0] * H[7]) * inv;
+  out[2] = (H[1] * H[5] - H[2] * H[4]) * inv, out[5] = (H[2] * H[3] - H[0] * H[5]) * inv,
+  out[8] = (H[0] * H[4] - H[1] * H[3]) * inv;
+}
+
+}  // namespace
+
+namespace {
+
+// f[i][j] = ⟨b_i, D b_j⟩ for i < j ≤ dim, through D b_j once per vector.
+template <int dim>
+void pair_forms(const double* D, const int b[4][3], double f[4][4]) {
+  double Db[4][3];
+  for (int j = 0; j <= dim; ++j)
+    for (int r = 0; r < dim; ++r) {
+      double s = 0;
+      for (int c = 0; c < dim; ++c) s += D[dim * r + c] * b[j][c];
+      Db[j][r] = s;
+    }
+  for (int i = 0; i <= dim; ++i)
+    for (int j = i + 1; j <= dim; ++j) {
+      double s = 0;
+      for (int r = 0; r < dim; ++r) s += b[i][r] * Db[j][r];
+      f[i][j] = s;
+    }
+}
+
+// Selling's reduction, in place: from a superbase b (dim + 1 integer vectors summing to zero)
+// to an obtuse one, ⟨b_i, D b_j⟩ ≤ 0 for i ≠ j, by flips that each strictly lower Σ‖b_i‖²_D;
+// f: its pair forms. Neighbouring nodes of a smooth metric share their superbase, so starting
+// from the previous node's usually needs no flip at all.
+template <int dim>
+void reduce_superbase(const double* D, int b[4][3], double f[4][4]) {
+  const int m = dim + 1;
+  for (int iter = 0;; ++iter) {
+    GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
+    pair_forms<dim>(D, b, f);
+    int fi = -1, fj = -1;
+    for (int i = 0; i < m && fi < 0; ++i)
+      for (int j = i + 1; j < m; ++j)
+        if (f[i][j] > 0) { fi = i, fj = j; break; }
+    if (fi < 0) return;
+    // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
+    // so the vectors still sum to zero.
+    const int bi[3] = {b[fi][0], b[fi][1], b[fi][2]};
+    const int gain = dim == 2 ? 2 : 1;
+    for (int a = 0; a < 3; ++a) b[fi][a] = -bi[a];
+    for (int k = 0; k < m; ++k)
+      if (k != fi && k != fj)
+        for (int a = 0; a < 3; ++a) b[k][a] += gain * bi[a];
+    for (int k = 0; k < m; ++k)
+      for (int a = 0; a < dim; ++a)
+        GEODESIA_REQUIRE(std::abs(b[k][a]) < (1 << 20), "Selling's reduction diverged (metric too anisotropic)");
+  }
+}
+
+template <int dim>
+void canonical_superbase(int b[4][3]) {
+  for (int k = 0; k < 4; ++k)
+    for (int a = 0; a < 3; ++a) b[k][a] = k == a && k < dim ? 1 : k == dim && a < dim ? -1 : 0;
+}
+
+// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b and its pair forms f.
+template <int dim>
+int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3]) {
+  if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      rho[k] = -f[std::min(i, j)][std::max(i, j)];
+      e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
+    }
+    return 3;
+  }
+  int t = 0;  // ρ_ij = −⟨b_i, D b_j⟩ with e_ij = b_k × b_l ({i, j, k, l} = {0, 1, 2, 3})
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j, ++t) {
+      int kl[2], c = 0;
+      for (int q = 0; q < 4; ++q)
+        if (q != i && q != j) kl[c++] = q;
+      const int* u = b[kl[0]];
+      const int* v = b[kl[1]];
+      rho[t] = -f[i][j];
+      e[t][0] = u[1] * v[2] - u[2] * v[1], e[t][1] = u[2] * v[0] - u[0] * v[2], e[t][2] = u[0] * v[1] - u[1] * v[0];
+    }
+  return 6;
+}
+
+}  // namespace
+
+namespace {
+
+template <int dim>
+int selling_of(const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(is_spd<dim>(D), "metric tensor is not symmetric positive definite");
+  int b[4][3];
+  double f[4][4];
+  canonical_superbase<dim>(b);
+  reduce_superbase<dim>(D, b, f);
+  return decompose<dim>(b, f, rho, e);
+}
+
+}  // namespace
+
+int selling(int dim, const double* D, double rho[6], int e[6][3]) {
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
+  return dim == 2 ? selling_of<2>(D, rho, e) : selling_of<3>(D, rho, e);
+}
+
+namespace {
+
+// Node i's grid coordinates, and the next node's in place (row-major, last axis fastest).
+void coordinates_of(std::int64_t i, int dim, const std::int64_t* stride, const std::int64_t* shape, std::int64_t* c) {
+  for (int a = 0; a < dim; ++a) c[a] = (i / stride[a]) % shape[a];
+}
+void advance(int dim, const std::int64_t* shape, std::int64_t* c) {
+  for (int a = dim - 1; a >= 0 && ++c[a] == shape[a]; --a) c[a] = 0;
+}
+
+// Stencil i of the metric from the superbase `base` (then stencil i's, the next node's start):
+// its weights w and offsets e, stored with their linear steps; returns the longest offset.
+template <int dim>
+int decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
+                   int base[4][3], double* w, int (*e)[3], double* rho, std::int32_t* step, std::int8_t* offs) {
+  constexpr int K = dim == 2 ? 3 : 6, dd = dim * dim;
+  const double* H = o.metric + dd * i;
+  for (int a = 0; a < dim; ++a)
+    for (int b = a + 1; b < dim; ++b)
+      GEODESIA_REQUIRE(std::abs(H[dim * a + b] - H[dim * b + a]) <= 1e-12 * (std::abs(H[0]) + std::abs(H[dd - 1])),
+                       "metric at node " << i << " is not symmetric");
+  GEODESIA_REQUIRE(is_spd<dim>(H), "metric at node " << i << " is not positive definite");
+  double D[9], f[4][4];
+  invert<dim>(H, D);
+  for (int a = 0; a < dd; ++a) D[a] *= scale[a];
+  reduce_superbase<dim>(D, base, f);  // D is SPD with H (up to rounding: the reduction is guarded)
+  decompose<dim>(base, f, w, e);
+  int longest = 0;
+  for (int k = 0; k < K; ++k) {
+    std::int64_t d = 0;
+    for (int a = 0; a < 3; ++a) {
+      GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
+      longest = std::max(longest, std::abs(e[k][a]));
+      if (a < dim) d += e[k][a] * stride[a];
+    }
+    rho[K * i + k] = w[k];
+    step[K * i + k] = static_cast<std::int32_t>(d);
+  }
+  for (int k = 0; k < K; ++k)  // last: a char store may alias anything read above
+    for (int a = 0; a < 3; ++a) offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
+  return longest;
+}
+
+// The (term, sign) bits of a node at c whose neighbour c ± e_k lies inside the grid with w_k > 0.
+template <int dim>
+std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, const double* w, const int (*e)[3]) {
+  constexpr int K = dim == 2 ? 3 : 6;
+  unsigned bits = 0;
+  for (int k = 0; k < K; ++k)
+    for (int s = -1; s <= 1; s += 2) {
+      bool in = w[k] > 0;
+      for (int a = 0; a < dim; ++a) in = in && c[a] + s * e[k][a] >= 0 && c[a] + s * e[k][a] < shape[a];
+      bits |= unsigned(in) << GridStencils::bit(k, s);
+    }
+  return static_cast<std::uint16_t>(bits);
+}
+
+// Per stencil (one when the metric is constant) its weights, offsets and steps; per node the
+// (term, sign) bits whose neighbour lies inside the grid with a positive weight, so the front
+// never divides an index back into coordinates; the longest offset.
+template <int dim>
+void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
+  constexpr int K = dim == 2 ? 3 : 6;
+  const std::int64_t n = st.n, n_stencils = o.constant_metric ? 1 : n;
+  assign_on_huge_pages(st.rho, static_cast<std::size_t>(K * n_stencils), 0.0);
+  assign_on_huge_pages(st.step, static_cast<std::size_t>(K * n_stencils), 0);
+  assign_on_huge_pages(st.offs, static_cast<std::size_t>(K * 3 * n_stencils), std::int8_t(0));
+  assign_on_huge_pages(st.inside, static_cast<std::size_t>(n), std::uint16_t(0));
+  double* const rho = st.rho.data();
+  std::int32_t* const step = st.step.data();
+  std::int8_t* const offs = st.offs.data();
+  std::uint16_t* const inside = st.inside.data();
+  const std::int64_t stride[3] = {st.stride[0], st.stride[1], st.stride[2]};
+  const std::int64_t shape[3] = {o.shape[0], o.shape[1], o.shape[2]};
+  double scale[9];  // 1 / (h_a h_b)
+  for (int a = 0; a < dim; ++a)
+    for (int b = 0; b < dim; ++b) scale[dim * a + b] = 1 / (o.spacing[a] * o.spacing[b]);
+  double w[6];
+  int e[6][3], base[4][3];
+  canonical_superbase<dim>(base);
+  if (!o.constant_metric) {
+    int longest[2] = {0, 0};  // per half of the nodes
+    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+      double node_w[6];
+      int node_e[6][3], start[4][3], half_longest = 0;  // a local: no false sharing
+      canonical_superbase<dim>(start);
+      std::int64_t c[3] = {0, 0, 0};
+      coordinates_of(begin, dim, stride, shape, c);
+      for (std::int64_t i = begin; i < end; ++i, advance(dim, shape, c)) {
+        const int l = decompose_node<dim>(o, scale, stride, i, start, node_w, node_e, rho, step, offs);
+        half_longest = std::max(half_longest, l);
+        inside[i] = inside_bits<dim>(shape, c, node_w, node_e);
+      }
+      longest[half] = half_longest;
+    });
+    st.max_offset = std::max(longest[0], longest[1]);
+    return;
+  }
+  st.max_offset = decompose_node<dim>(o, scale, stride, 0, base, w, e, rho, step, offs);
+  // One stencil: the bits whose offset stays inside, per axis, then per node their AND.
+  std::vector<std::uint16_t> along[3];
+  for (int a = 0; a < dim; ++a) {
+    along[a].resize(static_cast<std::size_t>(shape[a]));
+    for (std::int64_t x = 0; x < shape[a]; ++x) {
+      unsigned bits = 0;
+      for (int k = 0; k < K; ++k)
+        for (int s = -1; s <= 1; s += 2)
+          bits |= unsigned(w[k] > 0 && x + s * e[k][a] >= 0 && x + s * e[k][a] < shape[a]) << GridStencils::bit(k, s);
+      along[a][x] = static_cast<std::uint16_t>(bits);
+    }
+  }
+  std::int64_t c[3] = {0, 0, 0};
+  for (std::int64_t i = 0; i < n; ++i, advance(dim, shape, c)) {
+    unsigned bits = along[0][c[0]] & along[1][c[1]];
+    if (dim == 3) bits &= along[2][c[2]];
+    inside[i] = static_cast<std::uint16_t>(bits);
+  }
+}
+
+// out[y] = OR of in[y + t·stride_b] over t ∈ [−R, R] inside the grid, the +R end without the
+// bits of `drop_at_end`.
+void or_filter(const GridStencils& st, const std::int64_t* shape, const std::vector<std::uint8_t>& in,
+               std::vector<std::uint8_t>& out, int b, int R, unsigned drop_at_end) {
+  const std::int64_t stride = st.stride[b];
+  for_halves(st.n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+    // y's coordinate b, and how far y is into its run of `stride` nodes with that coordinate
+    std::int64_t cb = (begin / stride) % shape[b], run = begin % stride;
+    for (std::int64_t y = begin; y < end; ++y) {
+      unsigned bits = 0;
+      const std::int64_t lo = std::max<std::int64_t>(-R, -cb), hi = std::min<std::int64_t>(R, shape[b] - 1 - cb);
+      for (std::int64_t t = lo; t <= hi; ++t) bits |= in[y + t * stride] & (t == R ? ~drop_at_end : ~0u);
+      out[y] = static_cast<std::uint8_t>(bits);
+      if (++run == stride) run = 0, cb = cb + 1 == shape[b] ? 0 : cb + 1;
+    }
+  });
+}
+
+// Accepting y updates every x that has y among its ± offsets. A constant metric needs no list of
+// them (x = y ∓ e_k), nor does a *regular* node: one whose every node within the longest offset
+// R shares its stencil (offsets in the same order, the same zero weights), since the nodes
+// reaching it are then exactly y ∓ e_k(y). Smooth metrics share their superbase over wide
+// regions (the warm-started reduction keeps its order too), so most nodes are regular; the
+// others are flagged kIrregular in their inside bits. Returns the nodes within R of one.
+template <int dim>
+std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils& st) {
+  constexpr int K = dim == 2 ? 3 : 6;
+  const std::int64_t n = st.n;
+  const int R = st.max_offset;
+  auto same_stencil = [&](std::int64_t x, std::int64_t y) {
+    for (int k = 0; k < K; ++k) {
+      if ((st.rho[K * x + k] > 0) != (st.rho[K * y + k] > 0)) return false;
+      for (int a = 0; a < dim; ++a)
+        if (st.offs[3 * (K * x + k) + a] != st.offs[3 * (K * y + k) + a]) return false;
+    }
+    return true;
+  };
+  // Bit a of change[x]: x and x + 1_a differ. Spread over the pairs inside [y − R, y + R]
+  // (x_a ∈ [y_a − R, y_a + R − 1], x_b ∈ [y_b − R, y_b + R]) by one OR filter per axis.
+  std::vector<std::uint8_t> change(static_cast<std::size_t>(n), 0), spread(static_cast<std::size_t>(n));
+  if (R == 0) return change;  // every offset 0: no neighbours at all
+  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+    std::int64_t c[3] = {0, 0, 0};
+    coordinates_of(begin, dim, st.stride, o.shape, c);
+    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c))
+      for (int a = 0; a < dim; ++a)
+        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) change[x] |= std::uint8_t(1u << a);
+  });
+  for (int b = 0; b < dim; ++b) {
+    or_filter(st, o.shape, change, spread, b, R, 1u << b);
+    change.swap(spread);
+  }
+  for (std::int64_t y = 0; y < n; ++y) {
+    const bool irregular = change[y] != 0;
+    if (irregular) st.inside[y] |= GridStencils::kIrregular, ++st.irregular;
+    change[y] = irregular;
+  }
+  for (int b = 0; b < dim; ++b) {  // the xs that may reach an irregular node
+    or_filter(st, o.shape, change, spread, b, R, 0);
+    change.swap(spread);
+  }
+  return change;
+}
+
+// The irregular nodes' reverse lists, from the nodes `near` them: counted, then filled, each
+// half of the ys on its own thread (the xs reaching a half lie within the longest step of it).
+template <int dim>
+void reverse_lists(GridStencils& st, const std::vector<std::uint8_t>& near) {
+  constexpr int K = dim == 2 ? 3 : 6;
+  const std::int64_t n = st.n;
+  std::int64_t reach = 0;
+  for (std::int32_t d : st.step) reach = std::max<std::int64_t>(reach, std::abs(std::int64_t(d)));
+  assign_on_huge_pages(st.rev_off, static_cast<std::size_t>(n) + 1, 0);
+  std::vector<std::int32_t> cur;  // the next free entry of each y's list
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      for (std::int64_t i = 0; i < n; ++i) st.rev_off[i + 1] += st.rev_off[i];
+      assign_on_huge_pages(st.rev, static_cast<std::size_t>(st.rev_off[n]), 0);
+      assign_on_huge_pages(st.rev_bit, static_cast<std::size_t>(st.rev_off[n]), std::uint8_t(0));
+      cur.assign(st.rev_off.begin(), st.rev_off.end() - 1);
+    }
+    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+      const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
+      for (std::int64_t i = first; i < last; ++i) {
+        if (!near[i]) continue;
+        for (int k = 0; k < K; ++k)
+          for (int s = -1; s <= 1; s += 2) {
+            const std::int64_t j = st.neighbour(i, k, s);
+            if (j < begin || j >= end || !(st.inside[j] & GridStencils::kIrregular)) continue;  // also j = -1
+            if (pass == 0) {
+              ++st.rev_off[j + 1];
+            } else {
+              st.rev_bit[cur[j]] = static_cast<std::uint8_t>(GridStencils::bit(k, s));
+              st.rev[cur[j]++] = static_cast<std::int32_t>(i);
+            }
+          }
+      }
+    });
+  }
+}
+
+template <int dim>
+GridStencils build(const AnisotropicGridOptions& o) {
+  GridStencils st;
+  st.dim = dim, st.K = dim == 2 ? 3 : 6, st.constant = o.constant_metric;
+  st.n = 1;
+  for (int a = 0; a < dim; ++a) {
+    GEODESIA_REQUIRE(o.shape[a] >= 1 && o.shape[a] < (std::int64_t(1) << 31), "grid shape is invalid");
+    GEODESIA_REQUIRE(o.spacing[a] > 0 && std::isfinite(o.spacing[a]), "grid spacing must be > 0");
+    st.n *= o.shape[a];
+    GEODESIA_REQUIRE(st.n < (std::int64_t(1) << 31), "grid shape is invalid");
+  }
+  GEODESIA_REQUIRE(o.metric != nullptr, "a metric is required");
+  for (int a = dim - 2; a >= 0; --a) st.stride[a] = st.stride[a + 1] * o.shape[a + 1];
+  decompose_nodes<dim>(o, st);
+  if (!o.constant_metric) {
+    const std::vector<std::uint8_t> near = mark_irregular<dim>(o, st);
+    if (st.irregular > 0) reverse_lists<dim>(st, near);
+  }
+  return st;
+}
+
+}  // namespace
+
+GridStencils grid_stencils(const AnisotropicGridOptions& options) {
+  GEODESIA_REQUIRE(options.dim == 2 || options.dim == 3, "anisotropic marching is 2D or 3D");
+  return options.dim == 2 ? build<2>(options) : build<3>(options);
+}
+
+}  // namespace geodesia
