@@ -571,6 +571,12 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       pending_head[w.half_edge] = id;
     }
     queue.push(key, id);
+#if defined(__GNUC__)
+    // Popped later, the window first reads its half-edge's record and trimming state: likely
+    // misses in fresh ground, fetched now while the parent face is still being worked on.
+    __builtin_prefetch(&em.half_edges[w.half_edge]);
+    __builtin_prefetch(&scratch.state[record(w.half_edge)]);
+#endif
     r.max_queue = std::max<std::int64_t>(r.max_queue, static_cast<std::int64_t>(queue.size()));
   };
   // Windows leaving a point source at position p of face f (given in f's half-edge frames) into
