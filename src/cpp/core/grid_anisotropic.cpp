@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <type_traits>
 
 #include "grid_stencils.h"
 #include "radix_heap.h"
@@ -24,15 +23,15 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
   constexpr std::uint16_t kIrregular = GridStencils::kIrregular;
   const int dd = dim * dim;
   auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
-  // Raw pointers and a compile-time K in the hot loops (through `st`, each access reloaded the
-  // vectors' pointers and multiplied by a run-time K: 40 % slower).
+  // Raw pointers, a compile-time K and `bit` as a lambda in the hot loops (a function pointer
+  // there was an indirect call per neighbour: 40 % slower).
   const double* rho = st.rho.data();
   const std::int32_t* step = st.step.data();
   const std::uint16_t* inside = st.inside.data();
   const std::int32_t *rev_off = st.rev_off.data(), *rev = st.rev.data();
   const std::uint8_t* rev_bit = st.rev_bit.data();
   const bool constant = o.constant_metric;
-  auto bit = [](int k, int sign) { return GridStencils::bit(k, sign); };  // a lambda: inlined
+  auto bit = [](int k, int sign) { return GridStencils::bit(k, sign); };
   auto stencil = [constant](std::int64_t i) { return constant ? 0 : i; };
   auto neighbour = [&](std::int64_t x, int k, int sign) -> std::int64_t {
     if (!(inside[x] >> bit(k, sign) & 1)) return -1;
@@ -41,7 +40,7 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
   auto term = [&](std::int64_t x, int k) { return st.offset(x, k); };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
   AnisotropicGridResult r;
-  r.max_offset = st.max_offset, r.irregular = st.irregular;
+  r.max_offset = st.max_offset;
 
   // Whether the segment p → q (index coordinates) touches a blocked cell — the closed box of
   // half-width ½ around a blocked node — other than q's own: exact slab tests over the
@@ -167,9 +166,8 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
     double a, b, g, u;   // Σρ, Σρv, Σρv² over the causal terms; the solution u
     std::uint32_t seen;  // the terms that have had a support
   };
-  auto march = [&](auto n_terms) {
-    constexpr int T = decltype(n_terms)::value;
-    constexpr int kAhead = 3;
+  {
+    constexpr int T = K, kAhead = 3;
     std::vector<Sums> pool;  // the front's sums, a slot per node from its first support to acceptance
     std::vector<std::int32_t> free_slots, slot;
     assign_on_huge_pages(slot, static_cast<std::size_t>(n), -1);
@@ -257,8 +255,7 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
         for (std::int32_t i = rev_off[y]; i < rev_off[y + 1]; ++i) visit(rev[i], rev_bit[i], y, vy);
       }
     }
-  };
-  march(std::integral_constant<int, K>{});
+  }
   if (!track_labels && !seeds.empty())
     for (std::int64_t i = 0; i < n; ++i) r.label[i] = flags[i] & kComputed ? seeds.front().label : -1;
   for (std::int64_t i = 0; i < n; ++i)

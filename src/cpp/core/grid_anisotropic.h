@@ -28,7 +28,6 @@ struct AnisotropicGridResult {
   std::vector<std::int32_t> label;
   std::int64_t accepted = 0;
   int max_offset = 0;  // the largest stencil offset used (grows like √cond(H))
-  std::int64_t irregular = 0;  // nodes whose neighbourhood mixes stencils (they keep reverse lists)
 };
 
 struct GridSeedPoint {
