@@ -166,7 +166,9 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
     double a, b, g, u;   // Σρ, Σρv, Σρv² over the causal terms; the solution u
     std::uint32_t seen;  // the terms that have had a support
   };
-  {
+  // The front in a function of its own (a lambda): compiled inline with the set-up above, it
+  // ran 5–7 % slower.
+  auto march = [&] {
     constexpr int T = K, kAhead = 3;
     std::vector<Sums> pool;  // the front's sums, a slot per node from its first support to acceptance
     std::vector<std::int32_t> free_slots, slot;
@@ -255,7 +257,8 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
         for (std::int32_t i = rev_off[y]; i < rev_off[y + 1]; ++i) visit(rev[i], rev_bit[i], y, vy);
       }
     }
-  }
+  };
+  march();
   if (!track_labels && !seeds.empty())
     for (std::int64_t i = 0; i < n; ++i) r.label[i] = flags[i] & kComputed ? seeds.front().label : -1;
   for (std::int64_t i = 0; i < n; ++i)
