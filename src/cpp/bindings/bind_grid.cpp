@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "grid_anisotropic.h"
+#include "grid_stencils.h"
 #include "grid_marching.h"
 #include "numpy_util.h"
 

@@ -38,9 +38,4 @@ struct GridSeedPoint {
 AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
                                                      const AnisotropicGridOptions& options);
 
-// Selling's decomposition of a dim × dim SPD matrix D (row-major, dim 2 or 3): weights rho ≥ 0
-// and integer offsets e (rows of `dim` ints) with D = Σ rho_k e_k e_kᵀ. Returns the number of
-// terms (3 in 2D, 6 in 3D). Throws std::invalid_argument if D is not SPD.
-int selling(int dim, const double* D, double rho[6], int e[6][3]);
-
 }  // namespace geodesia

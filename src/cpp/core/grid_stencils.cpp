@@ -1,7 +1,6 @@
 #include "grid_stencils.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -41,10 +40,6 @@ void invert(const double* H, double* out) {
   out[2] = (H[1] * H[5] - H[2] * H[4]) * inv, out[5] = (H[2] * H[3] - H[0] * H[5]) * inv,
   out[8] = (H[0] * H[4] - H[1] * H[3]) * inv;
 }
-
-}  // namespace
-
-namespace {
 
 // f[i][j] = ⟨b_i, D b_j⟩ for i < j ≤ dim, through D b_j once per vector.
 template <int dim>
@@ -123,10 +118,6 @@ int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3
     }
   return 6;
 }
-
-}  // namespace
-
-namespace {
 
 template <int dim>
 int selling_of(const double* D, double rho[6], int e[6][3]) {
