@@ -251,7 +251,8 @@ def test_own_solves_change_no_answer(backend, dominant):
 
 @pytest.mark.parametrize("boundary", ["average", "neumann"])
 def test_heat_solves_on_own_factors_equal_cvxopts(boundary, monkeypatch):
-    """Large meshes solve single heat queries on our own factor: the same distances."""
+    """A reused solver on a large mesh solves single heat queries on our own factor from the
+    second on: the same distances."""
     from geodesia.distance import heat
 
     m = gd.examples.plane_with_hole()

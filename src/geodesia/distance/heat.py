@@ -27,7 +27,7 @@ __all__ = ["HeatSolver"]
 
 _BOUNDARY = ("neumann", "dirichlet", "average")
 _LAPLACIANS = ("intrinsic_delaunay", "cotan")
-_OWN_HEAT_SOLVES_FROM = 20_000  # unknowns: see HeatSolver.__init__
+_OWN_HEAT_SOLVES_FROM = 20_000  # unknowns: see HeatSolver._solve
 
 
 class HeatSolver:
@@ -137,12 +137,7 @@ class HeatSolver:
         else:  # the Dirichlet heat matrix is the interior block of the Neumann one
             self._heat = factorize_nested(heat, self._interior, backend)
             self._poisson = factorize(poisson, backend)
-        # Point sources make sparse heat right-hand sides: our own supernodal solves sweep their
-        # forward half along the sources' paths only, for taking the factor out of CVXOPT now
-        # (single solves 0.82-0.90x on face and the bunny, 0.86x on the macaque, for 22 ms and
-        # 0.29 s at set-up). Below, CVXOPT's call is the quicker (spot: 0.26 against 0.33 ms).
-        if n >= _OWN_HEAT_SOLVES_FROM:
-            self._heat.use_own_solves()
+        self._single_queries = 0  # see _solve
         self.backend = self._heat.backend
         self._components = np.asarray(mesh.vertex_components)[self._active]
         self._n_components = mesh.n_components
@@ -211,6 +206,15 @@ class HeatSolver:
         """φ (n_active, k) from the initial heat of k queries: heat, normalised gradient and its
         divergence (fused in C++), Poisson. ``lit``: (k, n_components), the components holding
         each query's sources (for the underflow check)."""
+        # Point sources make sparse heat right-hand sides: our own supernodal solves sweep their
+        # forward half along the sources' paths only (single solves 0.82-0.90x CVXOPT's on face,
+        # the bunny and the macaque), once the factor is taken out of CVXOPT (22 ms on face,
+        # 0.29 s on the macaque). A solver asked a second time is being reused: that is when it
+        # pays, so one-shot queries (gd.distance) never do. Below 20k vertices CVXOPT's call is
+        # the quicker (spot: 0.26 against 0.33 ms). Batches take the factor out anyway.
+        self._single_queries += u0.shape[1] == 1
+        if self._single_queries == 2 and len(self._active) >= _OWN_HEAT_SOLVES_FROM:
+            self._heat.use_own_solves()
         u, u_positive = self._integrate_heat(u0)
         self._warn_on_underflow(u_positive, lit)
         div = _core.normalized_gradient_divergence(self._faces, self._hat_gradients, self._face_weight,
