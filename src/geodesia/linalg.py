@@ -231,7 +231,8 @@ class _CvxoptFactor:
     100 in 2.2 s); ours carries a batch through each supernode at once (100 in 0.5 s). Taking
     the factor out (CVXOPT's getfactor leaves F symbolic) costs more than the
     factorisation (macaque: 0.62 s for both heat-method factors, 0.37 s to factorise them),
-    so single queries never pay it. Simplicial factors are LDLᵀ."""
+    so single queries pay it only when asked to (`take_out`: sparse right-hand sides, which
+    our sweeps skip through). Simplicial factors are LDLᵀ."""
 
     def __init__(self, F, n: int, simplicial: bool):
         self.F, self.n, self.simplicial = F, n, simplicial
@@ -248,9 +249,9 @@ class _CvxoptFactor:
         import cvxopt
         from cvxopt import cholmod
 
-        if self.ours is None:
+        if self.ours is None and b.shape[1] == 1:
             with _CVXOPT_LOCK:
-                if self.ours is None and b.shape[1] == 1:
+                if self.ours is None:
                     B = cvxopt.matrix(np.asfortranarray(b))  # a copy, solved in place
                     if steps == "pfdbu":
                         cholmod.solve(self.F, B)
@@ -259,8 +260,7 @@ class _CvxoptFactor:
                             if step != "d" or self.simplicial:
                                 cholmod.solve(self.F, B, sys={"p": 7, "f": 4, "d": 6, "b": 5, "u": 8}[step])
                     return np.array(B).reshape(b.shape)
-                if self.ours is None:
-                    self.ours = self._take_out()
+        self.take_out()  # a batch: ours from now on (a no-op once out)
         return self.ours.apply(np.ascontiguousarray(b), steps)
 
     def _take_out(self):  # under _CVXOPT_LOCK

@@ -8,8 +8,8 @@
 #include <tuple>
 
 #include "grid_anisotropic.h"
-#include "grid_stencils.h"
 #include "grid_marching.h"
+#include "grid_stencils.h"
 #include "numpy_util.h"
 
 namespace nb = nanobind;

@@ -23,8 +23,9 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
   constexpr std::uint16_t kIrregular = GridStencils::kIrregular;
   const int dd = dim * dim;
   auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
-  // Raw pointers, a compile-time K and `bit` as a lambda in the hot loops (a function pointer
-  // there was an indirect call per neighbour: 40 % slower).
+  // The front's own copies of GridStencils' accessors: raw pointers, a compile-time K and `bit`
+  // as a lambda in the hot loops (a function pointer there was an indirect call per neighbour:
+  // 40 % slower).
   const double* rho = st.rho.data();
   const std::int32_t* step = st.step.data();
   const std::uint16_t* inside = st.inside.data();
@@ -37,7 +38,6 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
     if (!(inside[x] >> bit(k, sign) & 1)) return -1;
     return x + sign * step[K * stencil(x) + k];
   };
-  auto term = [&](std::int64_t x, int k) { return st.offset(x, k); };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
   AnisotropicGridResult r;
   r.max_offset = st.max_offset;
@@ -85,7 +85,7 @@ AnisotropicGridResult march_on_grid(const std::vector<GridSeedPoint>& seeds, con
       for (int a = 0; a < dim; ++a) px[a] = double(rest / stride[a]), rest %= stride[a];
       for (int k = 0; k < K; ++k)
         for (int s = -1; s <= 1; s += 2) {
-          const std::int8_t* e = term(x, k);
+          const std::int8_t* e = st.offset(x, k);
           if (neighbour(x, k, s) < 0) continue;
           double py[3] = {0, 0, 0};
           for (int a = 0; a < dim; ++a) py[a] = px[a] + s * e[a];

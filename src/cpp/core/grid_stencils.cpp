@@ -273,6 +273,17 @@ void or_filter(const GridStencils& st, const std::int64_t* shape, const std::vec
   });
 }
 
+// flags[y] ← OR of flags over the box [y − R, y + R] (one filter per axis, `scratch` of the same
+// size); with `pairs`, bit a stands for the pair (x, x + 1_a) and counts only when both ends are
+// in the box, so it is left out at the box's +R end along a.
+void spread_over_box(const GridStencils& st, const std::int64_t* shape, std::vector<std::uint8_t>& flags,
+                     std::vector<std::uint8_t>& scratch, int R, bool pairs) {
+  for (int b = 0; b < st.dim; ++b) {
+    or_filter(st, shape, flags, scratch, b, R, pairs ? 1u << b : 0u);
+    flags.swap(scratch);
+  }
+}
+
 // Accepting y updates every x that has y among its ± offsets. A constant metric needs no list of
 // them (x = y ∓ e_k), nor does a *regular* node: one whose every node within the longest offset
 // R shares its stencil (offsets in the same order, the same zero weights), since the nodes
@@ -292,8 +303,8 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
     }
     return true;
   };
-  // Bit a of change[x]: x and x + 1_a differ. Spread over the pairs inside [y − R, y + R]
-  // (x_a ∈ [y_a − R, y_a + R − 1], x_b ∈ [y_b − R, y_b + R]) by one OR filter per axis.
+  // Bit a of change[x]: x and x + 1_a differ; spread over the pairs inside [y − R, y + R], it
+  // flags the irregular nodes, and spread again, the nodes within R of one.
   std::vector<std::uint8_t> change(static_cast<std::size_t>(n), 0), spread(static_cast<std::size_t>(n));
   if (R == 0) return change;  // every offset 0: no neighbours at all
   for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
@@ -303,19 +314,13 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
       for (int a = 0; a < dim; ++a)
         if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) change[x] |= std::uint8_t(1u << a);
   });
-  for (int b = 0; b < dim; ++b) {
-    or_filter(st, o.shape, change, spread, b, R, 1u << b);
-    change.swap(spread);
-  }
+  spread_over_box(st, o.shape, change, spread, R, true);
   for (std::int64_t y = 0; y < n; ++y) {
     const bool irregular = change[y] != 0;
     if (irregular) st.inside[y] |= GridStencils::kIrregular, ++st.irregular;
     change[y] = irregular;
   }
-  for (int b = 0; b < dim; ++b) {  // the xs that may reach an irregular node
-    or_filter(st, o.shape, change, spread, b, R, 0);
-    change.swap(spread);
-  }
+  spread_over_box(st, o.shape, change, spread, R, false);  // the xs that may reach an irregular node
   return change;
 }
 
