@@ -9,13 +9,16 @@ from __future__ import annotations
 import enum
 import warnings
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from . import _core
 from .errors import GeodesiaWarning, InputError, MeshError
+
+if TYPE_CHECKING:
+    from ._locality import LocalOrder
 
 __all__ = ["TriangleMesh", "VertexType"]
 
@@ -249,6 +252,13 @@ class TriangleMesh:
     def connectivity(self) -> "_core.MeshConnectivity":
         """The C++ connectivity shared by every solver (private API)."""
         return self._connectivity
+
+    @cached_property
+    def _local_order(self) -> "LocalOrder":
+        """This mesh renumbered for cache locality: the front solvers' working copy (private API)."""
+        from ._locality import LocalOrder  # noqa: PLC0415 - built on first use
+
+        return LocalOrder(self)
 
     # ------------------------------------------------------------------ connectivity
     @property

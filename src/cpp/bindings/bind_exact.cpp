@@ -21,13 +21,20 @@ using geodesia::bindings::to_numpy;
 void bind_exact(nb::module_& m) {
   nb::class_<geodesia::ExactGeodesicMesh>(m, "ExactGeodesicMesh")
       .def("__init__",
-           [](geodesia::ExactGeodesicMesh* self, const geodesia::MeshConnectivity& mesh, Array<double, 1> lengths) {
+           [](geodesia::ExactGeodesicMesh* self, const geodesia::MeshConnectivity& mesh, Array<double, 1> lengths,
+              Array<index_t, 1> vertex_order, Array<index_t, 1> face_order) {
              const double* data = lengths.data();
              const auto n = static_cast<std::int64_t>(lengths.shape(0));
+             const bool renumber = vertex_order.shape(0) != 0 || face_order.shape(0) != 0;
+             if (renumber && (vertex_order.shape(0) != static_cast<std::size_t>(mesh.n_vertices) ||
+                              face_order.shape(0) != static_cast<std::size_t>(mesh.n_faces)))
+               throw std::invalid_argument("vertex_order and face_order must have one entry per vertex and face");
              nb::gil_scoped_release release;
-             new (self) geodesia::ExactGeodesicMesh(mesh, data, n);
+             new (self) geodesia::ExactGeodesicMesh(mesh, data, n, renumber ? vertex_order.data() : nullptr,
+                                                    renumber ? face_order.data() : nullptr);
            },
-           nb::arg("mesh"), nb::arg("edge_lengths"), nb::keep_alive<1, 2>())
+           nb::arg("mesh"), nb::arg("edge_lengths"), nb::arg("vertex_order"), nb::arg("face_order"),
+           nb::keep_alive<1, 2>())
       .def_prop_ro("n_degenerate", [](const geodesia::ExactGeodesicMesh& em) { return em.n_degenerate; })
       .def("run",
            [](const geodesia::ExactGeodesicMesh& em, Array<index_t, 1> faces, Array<double, 2> bary,

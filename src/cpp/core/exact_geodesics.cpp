@@ -226,34 +226,94 @@ struct ParallelSweep {
   FrontExchange<Window, VertexNews> exchange;
 };
 
+// A caller's order (nullptr: none), checked to be a permutation of [0, n).
+std::vector<index_t> checked_order(const index_t* order, index_t n, const char* what) {
+  if (order == nullptr) return {};
+  std::vector<index_t> out(order, order + n);
+  std::vector<char> seen(n, 0);
+  for (index_t k = 0; k < n; ++k) {
+    GEODESIA_REQUIRE(out[k] >= 0 && out[k] < n && !seen[out[k]], what << " order is not a permutation (entry " << k << ")");
+    seen[out[k]] = 1;
+  }
+  return out;
+}
+
+std::vector<index_t> inverse_order(const std::vector<index_t>& order) {
+  std::vector<index_t> out(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[order[k]] = static_cast<index_t>(k);
+  return out;
+}
+
+// The renumbered faces, vertex -> faces and face components: all a sweep reads (nullptr when not
+// renumbered). Built directly (not by build_connectivity): its transient arrays, freed into the
+// heap, kept the resident size 19 MB higher on ogre through the sweep.
+std::unique_ptr<MeshConnectivity> renumbered_connectivity(const MeshConnectivity& m, const std::vector<index_t>& vertex_user,
+                                                          const std::vector<index_t>& vertex_inner,
+                                                          const std::vector<index_t>& face_user,
+                                                          const std::vector<index_t>& face_inner) {
+  if (face_user.empty()) return nullptr;
+  auto r = std::make_unique<MeshConnectivity>();
+  r->n_vertices = m.n_vertices, r->n_faces = m.n_faces, r->n_components = m.n_components;
+  r->faces.resize(3 * static_cast<std::size_t>(m.n_faces));
+  r->face_component.resize(m.n_faces);
+  for (index_t g = 0; g < m.n_faces; ++g) {
+    for (int i = 0; i < 3; ++i) r->faces[3 * g + i] = vertex_inner[m.faces[3 * face_user[g] + i]];
+    r->face_component[g] = m.face_component[face_user[g]];
+  }
+  r->vertex_face_offsets.assign(static_cast<std::size_t>(m.n_vertices) + 1, 0);
+  r->vertex_faces.resize(m.vertex_faces.size());
+  for (index_t k = 0; k < m.n_vertices; ++k) {
+    const index_t v = vertex_user[k], begin = m.vertex_face_offsets[v], end = m.vertex_face_offsets[v + 1];
+    index_t* out = r->vertex_faces.data() + r->vertex_face_offsets[k];
+    for (index_t j = begin; j < end; ++j) out[j - begin] = face_inner[m.vertex_faces[j]];
+    std::sort(out, out + (end - begin));  // increasing, as in any connectivity
+    r->vertex_face_offsets[k + 1] = r->vertex_face_offsets[k] + (end - begin);
+  }
+  return r;
+}
+
 }  // namespace
 
-ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* edge_lengths, std::int64_t n_lengths)
-    : mesh(m) {
-  GEODESIA_REQUIRE(n_lengths == m.n_edges(), "expected " << m.n_edges() << " edge lengths, got " << n_lengths);
-  GEODESIA_REQUIRE(m.nonmanifold_edges.empty(),
-                   "exact geodesics need an edge-manifold mesh; edge " << m.nonmanifold_edges.front() << " has "
-                                                                         << (m.edge_face_offsets[m.nonmanifold_edges.front() + 1] -
-                                                                             m.edge_face_offsets[m.nonmanifold_edges.front()])
+ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& caller, const double* caller_lengths, std::int64_t n_lengths,
+                                     const index_t* vertex_order, const index_t* face_order)
+    : user(caller),
+      vertex_user(checked_order(vertex_order, caller.n_vertices, "vertex")),
+      face_user(checked_order(face_order, caller.n_faces, "face")),
+      vertex_inner(inverse_order(vertex_user)),
+      face_inner(inverse_order(face_user)),
+      renumbered_(vertex_user.empty() == face_user.empty()
+                      ? renumbered_connectivity(caller, vertex_user, vertex_inner, face_user, face_inner)
+                      : throw std::invalid_argument("give both vertex and face orders, or neither")),
+      mesh(renumbered_ ? *renumbered_ : caller) {
+  const MeshConnectivity& u = caller;  // checked in the caller's numbering: errors name its edges
+  GEODESIA_REQUIRE(n_lengths == u.n_edges(), "expected " << u.n_edges() << " edge lengths, got " << n_lengths);
+  GEODESIA_REQUIRE(u.nonmanifold_edges.empty(),
+                   "exact geodesics need an edge-manifold mesh; edge " << u.nonmanifold_edges.front() << " has "
+                                                                         << (u.edge_face_offsets[u.nonmanifold_edges.front() + 1] -
+                                                                             u.edge_face_offsets[u.nonmanifold_edges.front()])
                                                                          << " faces");
-  GEODESIA_REQUIRE(m.inconsistent_edges.empty(), "exact geodesics need consistently oriented faces; edge "
-                                                     << (m.inconsistent_edges.empty() ? -1 : m.inconsistent_edges.front())
+  GEODESIA_REQUIRE(u.inconsistent_edges.empty(), "exact geodesics need consistently oriented faces; edge "
+                                                     << (u.inconsistent_edges.empty() ? -1 : u.inconsistent_edges.front())
                                                      << " is not");
   double total = 0;
   for (std::int64_t e = 0; e < n_lengths; ++e) {
-    GEODESIA_REQUIRE(std::isfinite(edge_lengths[e]) && edge_lengths[e] > 0, "edge " << e << " has length " << edge_lengths[e]);
-    total += edge_lengths[e];
+    GEODESIA_REQUIRE(std::isfinite(caller_lengths[e]) && caller_lengths[e] > 0, "edge " << e << " has length " << caller_lengths[e]);
+    total += caller_lengths[e];
   }
   scale = n_lengths ? total / n_lengths : 1;
+  const MeshConnectivity& m = mesh;
+  // The caller's edge of inner half-edge h (edge i of an inner face is edge i of its caller face).
+  auto edge_of = [&](index_t h) { return u.face_edges[3 * user_face(h / 3) + h % 3]; };
+  auto length = [&](index_t h) { return caller_lengths[edge_of(h)]; };
   const index_t nf = m.n_faces;
   half_edges.resize(3 * static_cast<std::size_t>(nf));
-  std::vector<index_t> first(m.n_edges(), -1);
+  std::vector<index_t> first(u.n_edges(), -1);
   for (index_t f = 0; f < nf; ++f)
     for (int i = 0; i < 3; ++i) {
       const index_t h = 3 * f + i;
-      const double l = edge_lengths[m.face_edges[h]];
-      const double lac = edge_lengths[m.face_edges[3 * f + (i + 2) % 3]];
-      const double lbc = edge_lengths[m.face_edges[3 * f + (i + 1) % 3]];
+      const double l = length(h);
+      const double lac = length(3 * f + (i + 2) % 3);
+      const double lbc = length(3 * f + (i + 1) % 3);
       const double cx = (l * l + lac * lac - lbc * lbc) / (2 * l);
       const double cy2 = lac * lac - cx * cx;
       const bool flat = !(cy2 > 1e-24 * l * l);
@@ -261,8 +321,7 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
       if (flat && i == 0) {
         const bool folded = [&] {
           for (int k = 0; k < 3; ++k) {
-            const double a = edge_lengths[m.face_edges[3 * f + k]], b = edge_lengths[m.face_edges[3 * f + (k + 1) % 3]],
-                         c = edge_lengths[m.face_edges[3 * f + (k + 2) % 3]];
+            const double a = length(3 * f + k), b = length(3 * f + (k + 1) % 3), c = length(3 * f + (k + 2) % 3);
             if (a >= b && a >= c) return std::abs(a - (b + c)) > 1e-9 * a;  // the longest side must be the sum
           }
           return false;
@@ -271,7 +330,7 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
       }
       half_edges[h] = {l, cx, flat ? 0.0 : std::sqrt(cy2), -1,
                        {m.faces[h], m.faces[3 * f + (i + 1) % 3], m.faces[3 * f + (i + 2) % 3]}};
-      const index_t e = m.face_edges[h];
+      const index_t e = edge_of(h);
       if (first[e] < 0) {
         first[e] = h;
       } else {
@@ -322,9 +381,9 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& m, const double* ed
   // Flat vertices (Θ = 2π) are not pseudo-sources: straight paths through them are limits of
   // window rays on both sides, and emitting fans there multiplies the windows tenfold.
   for (index_t v = 0; v < m.n_vertices; ++v) pseudo_source[v] = theta[v] > kTwoPi + 1e-6;
-  for (index_t e : m.boundary_edges) {
-    pseudo_source[m.edges[2 * e]] = 1;
-    pseudo_source[m.edges[2 * e + 1]] = 1;
+  for (index_t e : u.boundary_edges) {
+    pseudo_source[inner_vertex(u.edges[2 * e])] = 1;
+    pseudo_source[inner_vertex(u.edges[2 * e + 1])] = 1;
   }
 }
 
@@ -916,20 +975,57 @@ ExactResult parallel_sweep(const ExactGeodesicMesh& em, const std::vector<ExactS
   return r;
 }
 
-}  // namespace
-
-ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
-                            const ExactOptions& options) {
+// A sweep in the inner numbering.
+ExactResult inner_sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources, const ExactOptions& options) {
   // Two threads serve full sweeps only: stopping at targets or a distance needs the global queue
   // minimum. (Window merging works per thread: the windows waiting on an edge are its owner's.)
-  for (const ExactSource& s : sources) {
-    GEODESIA_REQUIRE(s.face >= 0 && s.face < em.mesh.n_faces, "source face " << s.face << " is out of range");
-    for (double b : s.bary) GEODESIA_REQUIRE(std::isfinite(b) && b >= -1e-12, "source barycentric is invalid");
-  }
   const bool full_sweep = options.targets.empty() && !(options.max_distance < kInf);
   if (options.threads >= 2 && full_sweep && !sources.empty() && options.positions != nullptr)
     return parallel_sweep(em, sources, options);
   return sweep(em, sources, options, nullptr, 0);
+}
+
+template <class T>
+void to_caller_order(std::vector<T>& values, const std::vector<index_t>& vertex_user) {
+  std::vector<T> out(values.size());
+  for (std::size_t k = 0; k < values.size(); ++k) out[vertex_user[k]] = values[k];
+  values.swap(out);
+}
+
+}  // namespace
+
+ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
+                            const ExactOptions& options) {
+  const index_t n = em.mesh.n_vertices;
+  for (const ExactSource& s : sources) {
+    GEODESIA_REQUIRE(s.face >= 0 && s.face < em.mesh.n_faces, "source face " << s.face << " is out of range");
+    for (double b : s.bary) GEODESIA_REQUIRE(std::isfinite(b) && b >= -1e-12, "source barycentric is invalid");
+  }
+  for (index_t t : options.targets) GEODESIA_REQUIRE(t >= 0 && t < n, "target " << t << " is out of range");
+  if (em.vertex_user.empty()) return inner_sweep(em, sources, options);
+  // Into the inner numbering (corner order is kept: barycentric coordinates carry over) ...
+  std::vector<ExactSource> inner_sources = sources;
+  for (ExactSource& s : inner_sources) s.face = em.face_inner[s.face];
+  ExactOptions inner_options = options;
+  for (index_t& t : inner_options.targets) t = em.vertex_inner[t];
+  std::vector<double> positions;
+  if (options.positions != nullptr) {
+    positions.resize(3 * static_cast<std::size_t>(n));
+    for (index_t k = 0; k < n; ++k)
+      for (int i = 0; i < 3; ++i) positions[3 * k + i] = options.positions[3 * static_cast<std::size_t>(em.vertex_user[k]) + i];
+    inner_options.positions = positions.data();
+  }
+  ExactResult r = inner_sweep(em, inner_sources, inner_options);
+  // ... and back (arrival angles are per face corner: unchanged).
+  for (index_t& f : r.in_face) f = f < 0 ? f : em.face_user[f];
+  for (index_t& o : r.in_origin) o = o < 0 ? o : em.vertex_user[o];
+  to_caller_order(r.distance, em.vertex_user);
+  to_caller_order(r.label, em.vertex_user);
+  to_caller_order(r.in_face, em.vertex_user);
+  to_caller_order(r.in_angle, em.vertex_user);
+  to_caller_order(r.in_sigma, em.vertex_user);
+  to_caller_order(r.in_origin, em.vertex_user);
+  return r;
 }
 
 }  // namespace geodesia

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "mesh_connectivity.h"
@@ -54,7 +55,12 @@ struct ExactResult {
 // Precomputed half-edge geometry of an edge-manifold, consistently oriented mesh.
 class ExactGeodesicMesh {
  public:
-  ExactGeodesicMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths);
+  // vertex_order / face_order (both or neither): the numbering the sweeps run in, for cache
+  // locality — inner vertex k is the caller's vertex vertex_order[k], inner face g the caller's
+  // face face_order[g] with its corners in the same order. Everything a caller passes or gets
+  // back (exact_geodesics, exact_path) is in the caller's numbering.
+  ExactGeodesicMesh(const MeshConnectivity& mesh, const double* edge_lengths, std::int64_t n_lengths,
+                    const index_t* vertex_order = nullptr, const index_t* face_order = nullptr);
 
   struct HalfEdge {
     double length;       // |AB|
@@ -64,6 +70,16 @@ class ExactGeodesicMesh {
     // A zero-area face (its apex is set on the line, cy = 0 exactly): windows do not cross it.
     bool degenerate() const { return cy == 0; }
   };
+  const MeshConnectivity& user;  // the caller's numbering (paths are traced on it)
+  // Renumbering (empty: none): the caller's index of each inner vertex / face, and the inverses.
+  std::vector<index_t> vertex_user, face_user, vertex_inner, face_inner;
+
+ private:
+  std::unique_ptr<MeshConnectivity> renumbered_;  // the inner connectivity, when renumbered
+
+ public:
+  // The inner numbering's connectivity: when renumbered, only faces, vertex -> faces and face
+  // components (what the sweeps read).
   const MeshConnectivity& mesh;
   std::vector<HalfEdge> half_edges;     // 3 per face: slot 3f + i runs corner i -> i + 1
   std::vector<char> pseudo_source;      // saddle (Θ > 2π + 1e-6) or boundary vertices
@@ -81,6 +97,11 @@ class ExactGeodesicMesh {
   double fan_angle(index_t v, index_t f, double beta) const;
   // Whether v's fan is open: v lies on the boundary (its first face has no clockwise neighbour).
   bool fan_is_open(index_t v) const;
+
+  index_t inner_vertex(index_t v) const { return vertex_inner.empty() ? v : vertex_inner[v]; }
+  index_t inner_face(index_t f) const { return face_inner.empty() ? f : face_inner[f]; }
+  index_t user_face(index_t g) const { return face_user.empty() ? g : face_user[g]; }
+  index_t user_vertex(index_t v) const { return vertex_user.empty() ? v : vertex_user[v]; }
 };
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,

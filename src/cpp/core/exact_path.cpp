@@ -14,7 +14,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Walks around vertices in the exact solver's fan frames (angles counter-clockwise from the
-// fan's first edge) and turns those angles into (face, angle inside the face).
+// fan's first edge) and turns those angles into (face, angle inside the face). In the solver's
+// inner numbering.
 struct FanFrames {
   const ExactGeodesicMesh& em;
   const MeshConnectivity& m;
@@ -62,10 +63,18 @@ double distance3(const double* vertices, index_t a, index_t b) {
 std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* vertices, const double* distance,
                                   const index_t* in_face, const double* in_angle, const double* in_sigma,
                                   const index_t* in_origin, index_t target) {
-  const MeshConnectivity& m = em.mesh;
+  // The walk is in the caller's numbering (it traces on the caller's connectivity); the solver's
+  // per-vertex and per-face records are read through its inner numbering.
+  const MeshConnectivity& m = em.user;
   GEODESIA_REQUIRE(target >= 0 && target < m.n_vertices, "target " << target << " is out of range");
   GEODESIA_REQUIRE(std::isfinite(distance[target]), "target " << target << " is not reached");
-  const FanFrames fans{em, m};
+  const FanFrames fans{em, em.mesh};
+  auto vi = [&](index_t v) { return em.inner_vertex(v); };
+  // (face, angle inside it) of fan angle alpha at v, the face in the caller's numbering.
+  auto face_of = [&](index_t v, double alpha) {
+    const auto [g, beta] = fans.face_of(vi(v), alpha);
+    return std::make_pair(em.user_face(g), beta);
+  };
   auto vertex_step = [&](index_t v) {
     GEODESIA_REQUIRE(m.vertex_face_offsets[v + 1] > m.vertex_face_offsets[v], "vertex " << v << " is on no face");
     const index_t f = m.vertex_faces[m.vertex_face_offsets[v]];
@@ -117,9 +126,9 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
     double length = distance[x] - in_sigma[x];
     index_t g = f;
     double beta = in_angle[x];
-    if (em.single_fan[x]) {
-      const double alpha = em.fan_angle(x, f, in_angle[x]);
-      if (!std::isnan(alpha)) std::tie(g, beta) = fans.face_of(x, alpha);
+    if (em.single_fan[vi(x)]) {
+      const double alpha = em.fan_angle(vi(x), em.inner_face(f), in_angle[x]);
+      if (!std::isnan(alpha)) std::tie(g, beta) = face_of(x, alpha);
     }
     // A direction along an edge: walk the edge (a trace would graze it), straight on through
     // vertices, until the length is used up or the bend vertex is reached.
@@ -128,7 +137,7 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
     for (index_t walk = 0; walk < m.n_vertices; ++walk) {
       const int c = corner_of(m, g, at);
       GEODESIA_REQUIRE(c >= 0, "exact path: vertex " << at << " is not on face " << g);
-      const double theta = em.corner_angle[3 * g + c];
+      const double theta = em.corner_angle[3 * em.inner_face(g) + c];
       const index_t q = beta <= 1e-9 ? m.faces[3 * g + (c + 1) % 3]
                         : beta >= theta - 1e-9 ? m.faces[3 * g + (c + 2) % 3] : -1;
       if (q < 0) break;
@@ -137,24 +146,24 @@ std::vector<TraceStep> exact_path(const ExactGeodesicMesh& em, const double* ver
       length -= step;
       const index_t from = at;
       at = q;
-      if (q == origin || length <= 1e-9 * std::max(step, 1e-300) || !em.single_fan[q]) {
+      if (q == origin || length <= 1e-9 * std::max(step, 1e-300) || !em.single_fan[vi(q)]) {
         arrived = true;
         break;
       }
-      const double back = fans.edge_angle(q, from);
+      const double back = fans.edge_angle(vi(q), vi(from));
       // On through q: with π on one side or the other, or equal angles (the same at a flat
       // vertex). The ray grazed q, so which one depends on the side the light passed; keep the
       // continuation that lands on the bend vertex.
-      const double half = 0.5 * em.total_angle[q];
-      if (em.fan_is_open(q)) {
-        std::tie(g, beta) = fans.face_of(q, back < half ? back + kPi : back - kPi);
+      const double half = 0.5 * em.total_angle[vi(q)];
+      if (em.fan_is_open(vi(q))) {
+        std::tie(g, beta) = face_of(q, back < half ? back + kPi : back - kPi);
         continue;
       }
-      std::tie(g, beta) = fans.face_of(q, back + half);
+      std::tie(g, beta) = face_of(q, back + half);
       if (origin >= 0) {
         double best = miss(trace_from(q, g, beta, length), origin);
         for (const double turn : {kPi, 2 * half - kPi}) {
-          const auto [h, b] = fans.face_of(q, back + turn);
+          const auto [h, b] = face_of(q, back + turn);
           const double e = miss(trace_from(q, h, b, length), origin);
           if (e < best) best = e, g = h, beta = b;
         }

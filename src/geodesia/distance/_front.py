@@ -105,7 +105,22 @@ def check_edge_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.
 
 
 def front_args(mesh: TriangleMesh, sources: Any, max_distance: Any, targets: Any, heuristic: Any, where: str):
-    """The arguments every C++ vertex front takes after its own: seeds, limit, targets, heuristic."""
-    pts = as_points(mesh, sources, where)
-    return (*corner_seeds(mesh, pts), check_max_distance(max_distance, where),
-            as_target_vertices(mesh, targets, where), *heuristic_args(mesh, heuristic, targets, where))
+    """The arguments every C++ vertex front takes after its own: seeds, limit, targets, heuristic,
+    for the front running on ``mesh._local_order.inner`` (user indices in, inner ones out)."""
+    order = mesh._local_order
+    pts = order.points(as_points(mesh, sources, where))
+    limit = check_max_distance(max_distance, where)
+    target_vertices = order.vertices(as_target_vertices(mesh, targets, where))
+    kind, data, target, slack = heuristic_args(mesh, heuristic, targets, where)
+    if kind == 1:  # per-vertex positions
+        data = np.ascontiguousarray(order.inner.vertices)
+    elif kind == 2:  # per-vertex landmark fields, one row per landmark
+        data = np.ascontiguousarray(data[:, order.vertex_user])
+    return (*corner_seeds(order.inner, pts), limit, target_vertices, kind, data, target, slack)
+
+
+def front_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.ndarray:
+    """`check_edge_lengths` in the inner mesh's edge order."""
+    if edge_lengths is None:
+        return np.ascontiguousarray(mesh._local_order.inner.edge_lengths)
+    return mesh._local_order.edge_values(check_edge_lengths(mesh, edge_lengths, where))

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..results import PropagationResult
 from .graph import _value_at
-from ._front import check_edge_lengths, front_args
+from ._front import front_args, front_lengths
 
 __all__ = ["FastMarchingSolver"]
 
@@ -72,8 +72,10 @@ class FastMarchingSolver:
             raise InputError(f"FastMarchingSolver: max_unfold_steps must be an integer in [0, 1000]; got {max_unfold_steps!r}")
         self.mesh = mesh
         self.update = update
-        lengths = check_edge_lengths(mesh, edge_lengths, "FastMarchingSolver")
-        self._fm = _core.FastMarchingMesh(mesh.connectivity, lengths, bool(unfold_obtuse), int(max_unfold_steps))
+        lengths = front_lengths(mesh, edge_lengths, "FastMarchingSolver")
+        self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
+        self._fm = _core.FastMarchingMesh(self._order.inner.connectivity, lengths, bool(unfold_obtuse),
+                                          int(max_unfold_steps))
         self.n_obtuse = int(self._fm.n_obtuse)
         self.n_unfolded = int(self._fm.n_unfolded)
         self.last_visited = 0
@@ -112,4 +114,4 @@ class FastMarchingSolver:
         dist, label, visited = self._fm.run(*front_args(self.mesh, sources, max_distance, targets, heuristic, where),
                                             circular=self.update == "circular")
         self.last_visited = int(visited)
-        return dist, label
+        return self._order.field(dist), self._order.field(label)

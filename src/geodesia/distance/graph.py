@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import check_edge_lengths, front_args
+from ._front import front_args, front_lengths
 
 __all__ = ["GraphSolver"]
 
@@ -50,10 +50,11 @@ class GraphSolver:
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
+        self._order = order = mesh._local_order  # the search runs on the mesh renumbered for cache locality
         if edge_lengths is None:
-            self._graph = mesh.edge_graph
+            self._graph = order.inner.edge_graph
         else:
-            self._graph = _core.EdgeGraph(mesh.connectivity, check_edge_lengths(mesh, edge_lengths, "GraphSolver"))
+            self._graph = _core.EdgeGraph(order.inner.connectivity, front_lengths(mesh, edge_lengths, "GraphSolver"))
         self.last_visited = 0  # vertices settled by the last query
 
     # -------------------------------------------------------------- queries
@@ -88,7 +89,8 @@ class GraphSolver:
         args = front_args(self.mesh, sources, max_distance, targets, heuristic, where)
         dist, pred, label, settled = self._graph.dijkstra(*args)
         self.last_visited = int(settled)
-        return dist, pred, label
+        order = self._order
+        return order.field(dist), order.user_vertices(order.field(pred)), order.field(label)
 
     def path(self, source: Any, target: Any) -> Path:
         """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""

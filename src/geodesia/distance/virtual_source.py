@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
-from ._front import check_edge_lengths, check_max_distance
+from ._front import check_max_distance, front_lengths
 
 __all__ = ["VirtualSourceSolver"]
 
@@ -53,8 +53,9 @@ class VirtualSourceSolver:
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"VirtualSourceSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
-        lengths = check_edge_lengths(mesh, edge_lengths, "VirtualSourceSolver")
-        self._vm = _core.VirtualSourceMesh(mesh.connectivity, lengths)
+        lengths = front_lengths(mesh, edge_lengths, "VirtualSourceSolver")
+        self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
+        self._vm = _core.VirtualSourceMesh(self._order.inner.connectivity, lengths)
         self.last_expansions = 0
 
     def propagate(self, sources: Any, *, max_distance: float | None = None) -> PropagationResult:
@@ -70,7 +71,7 @@ class VirtualSourceSolver:
         return self._run(sources, max_distance, "VirtualSourceSolver.distance")[0]
 
     def _run(self, sources: Any, max_distance: Any, where: str):
-        pts = as_points(self.mesh, sources, where)
+        pts = self._order.points(as_points(self.mesh, sources, where))
         limit = check_max_distance(max_distance, where)
         faces, sq, labels, lonely = self._seeds(pts)
         dist, label, expansions = self._vm.run(faces, sq, labels, limit)
@@ -78,11 +79,11 @@ class VirtualSourceSolver:
         dist[lonely] = 0.0  # unreferenced vertex sources
         label[lonely] = np.flatnonzero(pts.is_vertex)[np.isin(pts.vertex[pts.is_vertex], lonely)][:len(lonely)] \
             if len(lonely) else label[lonely]
-        return dist, label
+        return self._order.field(dist), self._order.field(label)
 
     def _seeds(self, pts):
-        """Each vertex source seeds its incident faces; a face point its own face."""
-        mesh = self.mesh
+        """Each vertex source seeds its incident faces; a face point its own face (inner numbering)."""
+        mesh = self._order.inner
         c = mesh.connectivity
         offsets, incident = np.asarray(c.vertex_face_offsets), np.asarray(c.vertex_faces)
         faces, sq, labels, lonely = [], [], [], []
