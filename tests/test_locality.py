@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import geodesia as gd
-from geodesia._locality import LocalOrder, morton_keys
+from geodesia._locality import LocalOrder, far_edge_share, morton_keys
 
 
 def shuffled(mesh, seed=0):
@@ -25,8 +25,9 @@ def adjacent_face_gaps(mesh):
 
 
 def test_order_is_a_renumbering_keeping_corner_order():
-    mesh, _ = shuffled(gd.examples.icosphere(3))
+    mesh, _ = shuffled(gd.examples.icosphere(4))
     order = LocalOrder(mesh)
+    assert not order.identity
     assert sorted(order.vertex_user) == list(range(mesh.n_vertices))
     assert np.array_equal(order.vertex_inner[order.vertex_user], np.arange(mesh.n_vertices))
     assert np.array_equal(order.face_inner[order.face_user], np.arange(mesh.n_faces))
@@ -41,6 +42,19 @@ def test_order_brings_neighbours_together():
     # Random order: adjacent faces ~n/3 apart; along the curve most are near each other.
     assert np.median(adjacent_face_gaps(mesh)) > mesh.n_faces / 5
     assert np.median(adjacent_face_gaps(inner)) < mesh.n_faces / 100
+    assert far_edge_share(mesh.edges) > 0.5 and far_edge_share(inner.edges) < 0.1
+    # The renumbered copy is a valid mesh of the same surface.
+    assert inner.n_edges == mesh.n_edges and inner.is_manifold and inner.is_consistently_oriented
+    np.testing.assert_allclose(np.sort(inner.edge_lengths), np.sort(mesh.edge_lengths))
+
+
+def test_a_local_mesh_is_kept_as_it_is():
+    mesh = gd.examples.plane_grid(70, 70)  # row by row: every edge within one row of indices
+    order = LocalOrder(mesh)
+    assert order.identity and order.inner is mesh
+    assert [len(a) for a in order.core_orders] == [0, 0]
+    d = np.arange(mesh.n_vertices, dtype=float)
+    assert order.field(d) is d
 
 
 def test_morton_keys_follow_the_z_curve():
@@ -50,8 +64,9 @@ def test_morton_keys_follow_the_z_curve():
 
 
 def test_exact_answers_in_user_numbering():
-    base = gd.examples.icosphere(3)
+    base = gd.examples.icosphere(4)
     mesh, new_of = shuffled(base, seed=1)
+    assert not mesh._local_order.identity
     d_base = gd.ExactSolver(base).distance(5)
     solver = gd.ExactSolver(mesh)
     r = solver.propagate([int(new_of[5]), int(new_of[77])])
@@ -100,8 +115,9 @@ def test_core_checks_the_orders():
 
 @pytest.mark.parametrize("method", ["graph", "fast_marching", "virtual_source"])
 def test_front_solvers_answer_in_user_numbering(method):
-    base = gd.examples.icosphere(3)
+    base = gd.examples.icosphere(4)
     mesh, new_of = shuffled(base, seed=2)
+    assert not mesh._local_order.identity
     lengths_base = base.edge_lengths * (1 + 0.5 * np.sin(np.arange(base.n_edges)))  # another metric
     # The same metric on the shuffled mesh's edges (matched by their user vertex pairs).
     key = lambda m, pairs: pairs[:, 0].astype(np.int64) * m.n_vertices + pairs[:, 1]  # noqa: E731

@@ -156,6 +156,18 @@ class TriangleMesh:
 
     # ------------------------------------------------------------------ construction helpers
     @classmethod
+    def _renumbered(cls, vertices: np.ndarray, faces: np.ndarray, degenerate_tolerance: float,
+                    degenerate_faces: np.ndarray) -> "TriangleMesh":
+        """A renumbering of a valid mesh (`LocalOrder.inner`): no checks, no warnings again."""
+        self = object.__new__(cls)
+        self._vertices = _readonly(np.ascontiguousarray(vertices, dtype=np.float64))
+        self._faces = _readonly(np.ascontiguousarray(faces, dtype=np.int64))
+        self._connectivity = _core.MeshConnectivity(self._faces, self._vertices.shape[0])
+        self._degenerate_tolerance = float(degenerate_tolerance)
+        self.__dict__["degenerate_faces"] = _readonly(np.asarray(degenerate_faces, dtype=np.int64))
+        return self
+
+    @classmethod
     def from_any(cls, obj: Any) -> "TriangleMesh":
         """Build a mesh from a trimesh, meshio, pyvista or open3d mesh, or a ``(V, F)`` pair."""
         if isinstance(obj, TriangleMesh):

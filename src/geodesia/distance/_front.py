@@ -115,7 +115,7 @@ def front_args(mesh: TriangleMesh, sources: Any, max_distance: Any, targets: Any
     if kind == 1:  # per-vertex positions
         data = np.ascontiguousarray(order.inner.vertices)
     elif kind == 2:  # per-vertex landmark fields, one row per landmark
-        data = np.ascontiguousarray(data[:, order.vertex_user])
+        data = order.rows(data)
     return (*corner_seeds(order.inner, pts), limit, target_vertices, kind, data, target, slack)
 
 

@@ -87,9 +87,8 @@ class ExactSolver:
         self.mesh = mesh
         # The sweeps run in the mesh's locality order (renumbered inside the core; answers come
         # back in this mesh's numbering).
-        order = mesh._local_order
         self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths),
-                                           order.vertex_user, order.face_user)
+                                           *mesh._local_order.core_orders)
         if self._em.n_degenerate:
             warnings.warn(f"ExactSolver: {self._em.n_degenerate} folded zero-area face(s) are not crossed by "
                           "shortest paths; distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
