@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "indexed_heap.h"
+#include "radix_heap.h"
 #include "require.h"
 
 #if defined(__GNUC__)
@@ -92,7 +92,11 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
   const index_t nf = m.n_faces;
   std::vector<FaceState> state(nf);
-  IndexedHeap<index_t> heap(static_cast<std::size_t>(nf));
+  // A radix heap, faces pushed again when they improve (stale entries skipped): keys rarely fall
+  // below the last popped one (a label-correcting front; such a key comes out next) and pushes
+  // are appends, not a 4-ary heap's sifts and position updates (the macaque: 8 % faster, the
+  // same answers). Ordered to 1e-7 of the longest edge.
+  RadixHeap<index_t, true, 4> heap(1e-7 * std::max(vm.longest_edge, 1e-300));
 
   // Centroid distance from squared corner distances: |c − S|² = mean q − (ℓ0² + ℓ1² + ℓ2²)/9.
   auto centroid_distance = [&](index_t f, const double q[3]) {
@@ -111,7 +115,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
       fs.delta = delta;
       for (int i = 0; i < 3; ++i) fs.q[i] = s.sq_dist[i], fs.behind[i] = false;
       fs.label = s.label;
-      heap.push_or_decrease(s.face, delta);
+      heap.push(delta, s.face);
     }
   }
 
@@ -120,11 +124,12 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   const double stop = options.max_distance + vm.longest_edge;
   VirtualSourceResult r;
   while (!heap.empty()) {
-    const index_t f = heap.pop().second;
+    const auto [key, f] = heap.pop();
 #if defined(__GNUC__)
-    if (!heap.empty()) __builtin_prefetch(vm.faces.data() + heap.top());
+    if (const index_t* next = heap.likely_next()) __builtin_prefetch(vm.faces.data() + *next);
 #endif
     const FaceState from = state[f];
+    if (key != from.delta) continue;  // improved since: a later entry holds it
     if (from.delta > stop) break;
     ++r.expansions;
     const VirtualSourceMesh::Face& face = vm.faces[f];
@@ -185,7 +190,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           if (!(next.delta < state[g].delta)) return;
         }
         state[g] = next;
-        heap.push_or_decrease(g, next.delta);  // a face may improve again after expansion
+        heap.push(next.delta, g);  // a face may improve again after expansion
       };
       if (face.neighbor[i] >= 0) {
         const int ga = face.corner_a[i], gp = face.apex[i];
