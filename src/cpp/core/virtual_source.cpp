@@ -5,6 +5,7 @@
 
 #include "radix_heap.h"
 #include "require.h"
+#include "zeroed_pages.h"
 
 #if defined(__GNUC__)
 #define GEODESIA_INLINE __attribute__((always_inline))
@@ -91,7 +92,8 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   const MeshConnectivity& m = vm.mesh;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
   const index_t nf = m.n_faces;
-  std::vector<FaceState> state(nf);
+  std::vector<FaceState> state;
+  assign_on_huge_pages(state, nf, FaceState{});  // 48 bytes a face: 2 MiB page faults, not 4 KiB
   // A radix heap, faces pushed again when they improve (stale entries skipped): keys rarely fall
   // below the last popped one (a label-correcting front; such a key comes out next) and pushes
   // are appends, not a 4-ary heap's sifts and position updates (the macaque: 8 % faster, the
@@ -126,7 +128,13 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   while (!heap.empty()) {
     const auto [key, f] = heap.pop();
 #if defined(__GNUC__)
-    if (const index_t* next = heap.likely_next()) __builtin_prefetch(vm.faces.data() + *next);
+    // The next face's record spans three cache lines (its neighbours' unfoldings included), and
+    // its state one more: fetch them all while this face is worked on.
+    if (const index_t* next = heap.likely_next()) {
+      const char* rec = reinterpret_cast<const char*>(vm.faces.data() + *next);
+      for (std::size_t b = 0; b < sizeof(VirtualSourceMesh::Face); b += 64) __builtin_prefetch(rec + b);
+      __builtin_prefetch(state.data() + *next);
+    }
 #endif
     const FaceState from = state[f];
     if (key != from.delta) continue;  // improved since: a later entry holds it
