@@ -147,3 +147,30 @@ def test_front_solvers_answer_in_user_numbering(method):
         np.testing.assert_allclose(r.distance[v], r.distance[p] + step, rtol=1e-12)
         expected = gd.GraphSolver(base).distance(5)[300]
         assert gd.GraphSolver(mesh).path(int(new_of[5]), int(new_of[300])).length == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize("method", ["graph", "fast_marching", "virtual_source"])
+def test_an_edge_length_metric_seeds_face_points_in_that_metric(method):
+    # Every length doubled is the same surface twice as large: every distance doubles, also from
+    # and to points inside faces (their in-face distances come from the metric, not the embedding).
+    mesh, _ = shuffled(gd.examples.icosphere(4), seed=3)
+    solver_cls = {"graph": gd.GraphSolver, "fast_marching": gd.FastMarchingSolver,
+                  "virtual_source": gd.VirtualSourceSolver}[method]
+    one, two = solver_cls(mesh), solver_cls(mesh, edge_lengths=2 * mesh.edge_lengths)
+    sources = [7, gd.SurfacePoint(40, [0.2, 0.3, 0.5])]
+    np.testing.assert_allclose(two.distance(sources), 2 * one.distance(sources), rtol=1e-12)
+    if method != "virtual_source":
+        target = gd.SurfacePoint(900, [0.6, 0.3, 0.1])
+        assert two.distance_between(7, target) == pytest.approx(2 * one.distance_between(7, target), rel=1e-12)
+
+
+def test_corner_sq_distances_match_the_embedding():
+    from geodesia.distance._front import corner_sq_distances
+
+    mesh = gd.examples.icosphere(2)
+    rng = np.random.default_rng(4)
+    faces = rng.integers(0, mesh.n_faces, 50)
+    bary = rng.dirichlet([1, 1, 1], 50)
+    points = np.einsum("kc,kcd->kd", bary, mesh.vertices[mesh.faces[faces]])
+    expected = np.sum((mesh.vertices[mesh.faces[faces]] - points[:, None]) ** 2, axis=2)
+    np.testing.assert_allclose(corner_sq_distances(mesh, mesh.edge_lengths, faces, bary), expected, atol=1e-14)

@@ -34,17 +34,28 @@ def as_target_vertices(mesh: TriangleMesh, targets: Any, where: str) -> np.ndarr
     return np.unique(np.concatenate([pts.vertex[pts.is_vertex], corners])).astype(np.int32)
 
 
-def corner_seeds(mesh: TriangleMesh, pts: PointSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def corner_sq_distances(mesh: TriangleMesh, lengths: np.ndarray, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
+    """(k, 3) squared distances from the points (faces, barycentric) to their face's corners in the
+    metric of the edge ``lengths`` (the flat triangle they span, whatever the embedding):
+    |p − c_i|² = Σ_j b_j d_ij² − Σ_{j<k} b_j b_k d_jk²."""
+    sides = lengths[mesh.face_edges[faces]] ** 2  # side i joins corners i and i + 1
+    d = np.zeros((len(faces), 3, 3))
+    for i in range(3):
+        d[:, i, (i + 1) % 3] = d[:, (i + 1) % 3, i] = sides[:, i]
+    cross = sum(bary[:, i] * bary[:, (i + 1) % 3] * sides[:, i] for i in range(3))
+    return np.maximum(np.einsum("kj,kij->ki", bary, d) - cross[:, None], 0.0)
+
+
+def corner_seeds(mesh: TriangleMesh, pts: PointSet, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Seeds of a vertex front: vertex sources start at 0, a face point starts its face's corners
-    at their exact in-face distance to it. Returns (vertices, distances, labels) for the core."""
+    at their exact in-face distance to it (in the front's metric, ``lengths``). Returns
+    (vertices, distances, labels) for the core."""
     v = pts.is_vertex
     labels = np.arange(len(pts), dtype=np.int32)
     if v.all():
         return pts.vertex.astype(np.int32), np.zeros(len(pts)), labels
     corners = mesh.faces[pts.face[~v]]  # (k, 3)
-    corner_pos = mesh.vertices[corners]
-    point_pos = np.einsum("kc,kcd->kd", pts.bary[~v], corner_pos)
-    corner_d = np.linalg.norm(corner_pos - point_pos[:, None, :], axis=2)
+    corner_d = np.sqrt(corner_sq_distances(mesh, lengths, pts.face[~v], pts.bary[~v]))
     seed_v = np.concatenate([pts.vertex[v], corners.ravel()]).astype(np.int32)
     seed_d = np.concatenate([np.zeros(int(v.sum())), corner_d.ravel()])
     seed_l = np.concatenate([labels[v], np.repeat(labels[~v], 3)]).astype(np.int32)
@@ -104,9 +115,11 @@ def check_edge_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.
     return lengths
 
 
-def front_args(mesh: TriangleMesh, sources: Any, max_distance: Any, targets: Any, heuristic: Any, where: str):
+def front_args(mesh: TriangleMesh, lengths: np.ndarray, sources: Any, max_distance: Any, targets: Any, heuristic: Any,
+               where: str):
     """The arguments every C++ vertex front takes after its own: seeds, limit, targets, heuristic,
-    for the front running on ``mesh._local_order.inner`` (user indices in, inner ones out)."""
+    for the front running on ``mesh._local_order.inner`` with edge ``lengths`` (inner order; user
+    indices in, inner ones out)."""
     order = mesh._local_order
     pts = order.points(as_points(mesh, sources, where))
     limit = check_max_distance(max_distance, where)
@@ -116,11 +129,12 @@ def front_args(mesh: TriangleMesh, sources: Any, max_distance: Any, targets: Any
         data = np.ascontiguousarray(order.inner.vertices)
     elif kind == 2:  # per-vertex landmark fields, one row per landmark
         data = order.rows(data)
-    return (*corner_seeds(order.inner, pts), limit, target_vertices, kind, data, target, slack)
+    return (*corner_seeds(order.inner, pts, lengths), limit, target_vertices, kind, data, target, slack)
 
 
-def front_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.ndarray:
-    """`check_edge_lengths` in the inner mesh's edge order."""
+def front_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """`check_edge_lengths`, and the same in the inner mesh's edge order."""
+    user = check_edge_lengths(mesh, edge_lengths, where)
     if edge_lengths is None:
-        return np.ascontiguousarray(mesh._local_order.inner.edge_lengths)
-    return mesh._local_order.edge_values(check_edge_lengths(mesh, edge_lengths, where))
+        return user, np.ascontiguousarray(mesh._local_order.inner.edge_lengths)
+    return user, mesh._local_order.edge_values(user)

@@ -72,7 +72,8 @@ class FastMarchingSolver:
             raise InputError(f"FastMarchingSolver: max_unfold_steps must be an integer in [0, 1000]; got {max_unfold_steps!r}")
         self.mesh = mesh
         self.update = update
-        lengths = front_lengths(mesh, edge_lengths, "FastMarchingSolver")
+        self._user_lengths, self._lengths = front_lengths(mesh, edge_lengths, "FastMarchingSolver")
+        lengths = self._lengths
         self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
         self._fm = _core.FastMarchingMesh(self._order.inner.connectivity, lengths, bool(unfold_obtuse),
                                           int(max_unfold_steps))
@@ -108,10 +109,10 @@ class FastMarchingSolver:
         """
         where = "FastMarchingSolver.distance_between"
         dist = self._run(source, None, target, where, heuristic)[0]
-        return _value_at(self.mesh, dist, target, where)
+        return _value_at(self.mesh, self._user_lengths, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        dist, label, visited = self._fm.run(*front_args(self.mesh, sources, max_distance, targets, heuristic, where),
-                                            circular=self.update == "circular")
+        args = front_args(self.mesh, self._lengths, sources, max_distance, targets, heuristic, where)
+        dist, label, visited = self._fm.run(*args, circular=self.update == "circular")
         self.last_visited = int(visited)
         return self._order.field(dist), self._order.field(label)

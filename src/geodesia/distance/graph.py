@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import front_args, front_lengths
+from ._front import corner_sq_distances, front_args, front_lengths
 
 __all__ = ["GraphSolver"]
 
@@ -51,10 +51,11 @@ class GraphSolver:
             raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
         self._order = order = mesh._local_order  # the search runs on the mesh renumbered for cache locality
+        self._user_lengths, self._lengths = front_lengths(mesh, edge_lengths, "GraphSolver")
         if edge_lengths is None:
             self._graph = order.inner.edge_graph
         else:
-            self._graph = _core.EdgeGraph(order.inner.connectivity, front_lengths(mesh, edge_lengths, "GraphSolver"))
+            self._graph = _core.EdgeGraph(order.inner.connectivity, self._lengths)
         self.last_visited = 0  # vertices settled by the last query
 
     # -------------------------------------------------------------- queries
@@ -83,10 +84,10 @@ class GraphSolver:
         """
         where = "GraphSolver.distance_between"
         dist = self._run(source, None, target, where, heuristic)[0]
-        return _value_at(self.mesh, dist, target, where)
+        return _value_at(self.mesh, self._user_lengths, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        args = front_args(self.mesh, sources, max_distance, targets, heuristic, where)
+        args = front_args(self.mesh, self._lengths, sources, max_distance, targets, heuristic, where)
         dist, pred, label, settled = self._graph.dijkstra(*args)
         self.last_visited = int(settled)
         order = self._order
@@ -103,14 +104,15 @@ class GraphSolver:
         return _backtrack(self.mesh, src, dst, result, where)
 
     # -------------------------------------------------------------- helpers
-def _value_at(mesh: TriangleMesh, dist: np.ndarray, target: Any, where: str) -> float:
+def _value_at(mesh: TriangleMesh, lengths: np.ndarray, dist: np.ndarray, target: Any, where: str) -> float:
     """A vertex field's value at one target point: the vertex's, or the best corner plus its
-    straight in-face distance (the graph and fast-marching notion of reaching a face point)."""
+    straight in-face distance in the metric of ``lengths`` (the graph and fast-marching notion of
+    reaching a face point)."""
     pts = as_points(mesh, target, where, name="target")
     if pts.is_vertex[0]:
         return float(dist[pts.vertex[0]])
     corners = mesh.faces[pts.face[0]]
-    seg = np.linalg.norm(mesh.vertices[corners] - pts.positions(mesh)[0], axis=1)
+    seg = np.sqrt(corner_sq_distances(mesh, lengths, pts.face[:1], pts.bary[:1])[0])
     return float(np.min(dist[corners] + seg))
 
 

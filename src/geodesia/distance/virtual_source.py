@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import as_points
 from ..results import PropagationResult
-from ._front import check_max_distance, front_lengths
+from ._front import check_max_distance, corner_sq_distances, front_lengths
 
 __all__ = ["VirtualSourceSolver"]
 
@@ -53,7 +53,8 @@ class VirtualSourceSolver:
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"VirtualSourceSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
-        lengths = front_lengths(mesh, edge_lengths, "VirtualSourceSolver")
+        _, self._lengths = front_lengths(mesh, edge_lengths, "VirtualSourceSolver")
+        lengths = self._lengths
         self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
         self._vm = _core.VirtualSourceMesh(self._order.inner.connectivity, lengths)
         self.last_expansions = 0
@@ -86,18 +87,18 @@ class VirtualSourceSolver:
         mesh = self._order.inner
         c = mesh.connectivity
         offsets, incident = np.asarray(c.vertex_face_offsets), np.asarray(c.vertex_faces)
-        faces, sq, labels, lonely = [], [], [], []
-        positions = pts.positions(mesh)
-        for k, (v, f) in enumerate(zip(pts.vertex, pts.face)):
+        faces, bary, labels, lonely = [], [], [], []
+        for k, (v, f, b) in enumerate(zip(pts.vertex, pts.face, pts.bary)):
             around = incident[offsets[v]:offsets[v + 1]] if v >= 0 else np.array([f])
             if v >= 0 and len(around) == 0:
                 lonely.append(int(v))
                 continue
-            corners = mesh.vertices[mesh.faces[around]]  # (j, 3, 3)
             faces.append(around)
-            sq.append(np.sum((corners - positions[k]) ** 2, axis=2))
+            bary.append((mesh.faces[around] == v).astype(float) if v >= 0 else b[None])
             labels.append(np.full(len(around), k))
         if not faces:
             return np.zeros(0, np.int32), np.zeros((0, 3)), np.zeros(0, np.int32), np.array(lonely, np.int64)
-        return (np.concatenate(faces).astype(np.int32), np.ascontiguousarray(np.concatenate(sq)),
-                np.concatenate(labels).astype(np.int32), np.array(lonely, np.int64))
+        faces = np.concatenate(faces)
+        # Squared corner distances in the solver's metric (its edge lengths, not the embedding).
+        sq = corner_sq_distances(mesh, self._lengths, faces, np.concatenate(bary))
+        return faces.astype(np.int32), sq, np.concatenate(labels).astype(np.int32), np.array(lonely, np.int64)
