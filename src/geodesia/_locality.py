@@ -35,14 +35,18 @@ _FAR_SHARE = 0.15  # renumber above this share of far edges
 
 
 def morton_keys(points: np.ndarray, bits: int = _MORTON_BITS) -> np.ndarray:
-    """Z-order keys of (n, 3) points quantised to ``2**bits`` cells per axis of their bounding cube."""
-    lo = points.min(axis=0)
-    extent = float((points.max(axis=0) - lo).max())
+    """Z-order keys of (n, 3) points quantised to ``2**bits`` cells (bits ≤ 10) per axis of their
+    bounding cube: each axis's bits spread two apart by the usual masks, then interleaved."""
+    # Column by column: numpy's min(axis=0) over (n, 3) is twenty times slower.
+    lo = np.array([points[:, k].min() for k in range(3)])
+    extent = float(max(points[:, k].max() - lo[k] for k in range(3)))
     cells = ((points - lo) * ((2**bits - 1) / extent if extent > 0 else 0.0)).astype(np.uint64)
     keys = np.zeros(len(points), np.uint64)
-    for b in range(bits):
-        for axis in range(3):
-            keys |= ((cells[:, axis] >> np.uint64(b)) & np.uint64(1)) << np.uint64(3 * b + axis)
+    for axis in range(3):
+        x = cells[:, axis]
+        for shift, mask in ((16, 0x030000FF), (8, 0x0300F00F), (4, 0x030C30C3), (2, 0x09249249)):
+            x = (x | (x << np.uint64(shift))) & np.uint64(mask)
+        keys |= x << np.uint64(axis)
     return keys
 
 
@@ -65,9 +69,12 @@ class LocalOrder:
         if self.identity:
             self._mesh_ref = weakref.ref(mesh)  # the mesh caches this object: no cycle
             return
-        self.vertex_user = np.lexsort((morton_keys(mesh.vertices), mesh.vertex_components)).astype(np.int32)
+        # One sort key: the component (unreferenced vertices first) above the 30 curve bits.
+        key = (mesh.vertex_components.astype(np.int64) + 1).astype(np.uint64) << np.uint64(30)
+        self.vertex_user = np.argsort(key | morton_keys(mesh.vertices)).astype(np.int32)
         self.vertex_inner = _inverse(self.vertex_user)
-        self.face_user = np.argsort(self.vertex_inner[mesh.faces].min(axis=1), kind="stable").astype(np.int32)
+        corners = self.vertex_inner[mesh.faces]
+        self.face_user = np.argsort(np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])).astype(np.int32)
         self.face_inner = _inverse(self.face_user)
         # What `inner` and `edge_user` need later (not the mesh itself: it caches this object).
         self._vertices, self._faces, self._edges = mesh.vertices, mesh.faces, mesh.edges
@@ -107,12 +114,6 @@ class LocalOrder:
     def field(self, values: np.ndarray) -> np.ndarray:
         """A per-vertex array of the inner mesh (along its first axis) in user order."""
         return values if self.identity else values[self.vertex_inner]
-
-    def user_vertices(self, vertices: np.ndarray) -> np.ndarray:
-        """Inner vertex indices as the user's; negative entries (none) stay -1."""
-        if self.identity:
-            return vertices
-        return np.where(vertices >= 0, self.vertex_user[np.maximum(vertices, 0)], -1)
 
     def rows(self, values: np.ndarray) -> np.ndarray:
         """Per-vertex data of the user's mesh (along the last axis) in inner order."""

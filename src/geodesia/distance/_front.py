@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, as_points
+
+if TYPE_CHECKING:
+    from .._locality import LocalOrder
 
 _NO_TARGETS = np.zeros(0, dtype=np.int32)
 
@@ -115,21 +118,23 @@ def check_edge_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> np.
     return lengths
 
 
-def front_args(mesh: TriangleMesh, lengths: np.ndarray, sources: Any, max_distance: Any, targets: Any, heuristic: Any,
-               where: str):
+def front_args(mesh: TriangleMesh, order: "LocalOrder | None", lengths: np.ndarray, sources: Any, max_distance: Any,
+               targets: Any, heuristic: Any, where: str):
     """The arguments every C++ vertex front takes after its own: seeds, limit, targets, heuristic,
-    for the front running on ``mesh._local_order.inner`` with edge ``lengths`` (inner order; user
-    indices in, inner ones out)."""
-    order = mesh._local_order
-    pts = order.points(as_points(mesh, sources, where))
+    for a front running on ``order.inner`` (None: on ``mesh`` itself) with its edge ``lengths``
+    (user indices in, the front's out)."""
+    pts = as_points(mesh, sources, where)
     limit = check_max_distance(max_distance, where)
-    target_vertices = order.vertices(as_target_vertices(mesh, targets, where))
+    target_vertices = as_target_vertices(mesh, targets, where)
     kind, data, target, slack = heuristic_args(mesh, heuristic, targets, where)
-    if kind == 1:  # per-vertex positions
-        data = np.ascontiguousarray(order.inner.vertices)
-    elif kind == 2:  # per-vertex landmark fields, one row per landmark
-        data = order.rows(data)
-    return (*corner_seeds(order.inner, pts, lengths), limit, target_vertices, kind, data, target, slack)
+    front_mesh = mesh
+    if order is not None:
+        pts, target_vertices, front_mesh = order.points(pts), order.vertices(target_vertices), order.inner
+        if kind == 1:  # per-vertex positions
+            data = np.ascontiguousarray(front_mesh.vertices)
+        elif kind == 2:  # per-vertex landmark fields, one row per landmark
+            data = order.rows(data)
+    return (*corner_seeds(front_mesh, pts, lengths), limit, target_vertices, kind, data, target, slack)
 
 
 def front_lengths(mesh: TriangleMesh, edge_lengths: Any, where: str) -> tuple[np.ndarray, np.ndarray]:

@@ -112,7 +112,7 @@ class FastMarchingSolver:
         return _value_at(self.mesh, self._user_lengths, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        args = front_args(self.mesh, self._lengths, sources, max_distance, targets, heuristic, where)
+        args = front_args(self.mesh, self._order, self._lengths, sources, max_distance, targets, heuristic, where)
         dist, label, visited = self._fm.run(*args, circular=self.update == "circular")
         self.last_visited = int(visited)
         return self._order.field(dist), self._order.field(label)

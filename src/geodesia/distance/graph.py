@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import corner_sq_distances, front_args, front_lengths
+from ._front import check_edge_lengths, corner_sq_distances, front_args
 
 __all__ = ["GraphSolver"]
 
@@ -50,12 +50,13 @@ class GraphSolver:
         if not isinstance(mesh, TriangleMesh):
             raise InputError(f"GraphSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
-        self._order = order = mesh._local_order  # the search runs on the mesh renumbered for cache locality
-        self._user_lengths, self._lengths = front_lengths(mesh, edge_lengths, "GraphSolver")
+        # In the mesh's own numbering: renumbering for locality (as the other fronts do) made a
+        # search 0.83-0.96x as long but the first one on a mesh 4x (armadillo: 27 -> 110 ms).
+        self._lengths = check_edge_lengths(mesh, edge_lengths, "GraphSolver")
         if edge_lengths is None:
-            self._graph = order.inner.edge_graph
+            self._graph = mesh.edge_graph
         else:
-            self._graph = _core.EdgeGraph(order.inner.connectivity, self._lengths)
+            self._graph = _core.EdgeGraph(mesh.connectivity, self._lengths)
         self.last_visited = 0  # vertices settled by the last query
 
     # -------------------------------------------------------------- queries
@@ -84,14 +85,13 @@ class GraphSolver:
         """
         where = "GraphSolver.distance_between"
         dist = self._run(source, None, target, where, heuristic)[0]
-        return _value_at(self.mesh, self._user_lengths, dist, target, where)
+        return _value_at(self.mesh, self._lengths, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
-        args = front_args(self.mesh, self._lengths, sources, max_distance, targets, heuristic, where)
+        args = front_args(self.mesh, None, self._lengths, sources, max_distance, targets, heuristic, where)
         dist, pred, label, settled = self._graph.dijkstra(*args)
         self.last_visited = int(settled)
-        order = self._order
-        return order.field(dist), order.user_vertices(order.field(pred)), order.field(label)
+        return dist, pred, label
 
     def path(self, source: Any, target: Any) -> Path:
         """The shortest edge path from ``source`` to ``target`` (vertices or surface points)."""
