@@ -6,7 +6,8 @@ spatial order (armadillo: 69 % of its edges join vertices more than 512 indices 
 every step is a cache miss. Renumbered — vertices grouped by connected component (a sweep of one
 then touches only its pages) and along a Z-order (Morton) curve of their positions within each,
 faces following their smallest vertex — neighbours share cache lines and pages: on armadillo the
-exact sweep takes 0.82× the time, fast marching 0.70×, virtual sources 0.75×, Dijkstra 0.83×.
+exact sweep takes 0.82× the time, fast marching 0.70×, virtual sources 0.75×. (Dijkstra, 0.85×,
+keeps the mesh's numbering: building the renumbered copy cost its first search on a mesh 3–4×.)
 
 A mesh already in a local order is left as it is: renumbering the macaque (0 % far edges: it
 comes from a subdivision) made fast marching 8 % and Dijkstra 10 % slower, fandisk 4–6 %. The
