@@ -174,3 +174,14 @@ def test_corner_sq_distances_match_the_embedding():
     points = np.einsum("kc,kcd->kd", bary, mesh.vertices[mesh.faces[faces]])
     expected = np.sum((mesh.vertices[mesh.faces[faces]] - points[:, None]) ** 2, axis=2)
     np.testing.assert_allclose(corner_sq_distances(mesh, mesh.edge_lengths, faces, bary), expected, atol=1e-14)
+
+
+def test_graph_paths_measure_their_ends_in_the_metric():
+    mesh = gd.examples.icosphere(3)
+    one, two = gd.GraphSolver(mesh), gd.GraphSolver(mesh, edge_lengths=2 * mesh.edge_lengths)
+    a, b = gd.SurfacePoint(3, [0.2, 0.3, 0.5]), gd.SurfacePoint(500, [0.6, 0.3, 0.1])
+    assert two.path(a, b).length == pytest.approx(2 * one.path(a, b).length, rel=1e-12)
+    same = gd.SurfacePoint(3, [0.5, 0.4, 0.1])  # the straight segment inside one face
+    direct = one.path(a, same)
+    assert direct.length == pytest.approx(np.linalg.norm(direct.points[-1] - direct.points[0]), rel=1e-12)
+    assert two.path(a, same).length == pytest.approx(2 * direct.length, rel=1e-12)

@@ -101,7 +101,7 @@ class GraphSolver:
         if len(src) != 1 or len(dst) != 1:
             raise InputError(f"{where}: source and target must be single points; got {len(src)} and {len(dst)}")
         result = self.propagate(source, targets=target)
-        return _backtrack(self.mesh, src, dst, result, where)
+        return _backtrack(self.mesh, self._lengths, src, dst, result, where)
 
     # -------------------------------------------------------------- helpers
 def _value_at(mesh: TriangleMesh, lengths: np.ndarray, dist: np.ndarray, target: Any, where: str) -> float:
@@ -116,7 +116,10 @@ def _value_at(mesh: TriangleMesh, lengths: np.ndarray, dist: np.ndarray, target:
     return float(np.min(dist[corners] + seg))
 
 
-def _backtrack(mesh: TriangleMesh, src: PointSet, dst: PointSet, result: PropagationResult, where: str) -> Path:
+def _backtrack(mesh: TriangleMesh, lengths: np.ndarray, src: PointSet, dst: PointSet, result: PropagationResult,
+               where: str) -> Path:
+    """The edge path to ``dst`` down the shortest-path tree; in-face segments measured in the
+    metric of ``lengths`` (as the search's seeds are)."""
     src_pos = src.positions(mesh)[0]
     dst_pos = dst.positions(mesh)[0]
     # Candidate endings: the target vertex itself, or a corner of the target's face plus a segment.
@@ -124,12 +127,15 @@ def _backtrack(mesh: TriangleMesh, src: PointSet, dst: PointSet, result: Propaga
         ends = [(float(result.distance[dst.vertex[0]]), int(dst.vertex[0]))]
     else:
         corners = mesh.faces[dst.face[0]]
-        seg = np.linalg.norm(mesh.vertices[corners] - dst_pos, axis=1)
+        seg = np.sqrt(corner_sq_distances(mesh, lengths, dst.face[:1], dst.bary[:1])[0])
         ends = [(float(result.distance[c] + s), int(c)) for c, s in zip(corners, seg)]
     best_length, end_vertex = min(ends)
-    # Two points in one face are joined by the straight segment inside it.
+    # Two points in one face are joined by the straight segment inside it: for the displacement
+    # u = b_dst − b_src (summing to 0), |u|² = −Σ_{i<j} u_i u_j d_ij².
     if not src.is_vertex[0] and not dst.is_vertex[0] and src.face[0] == dst.face[0]:
-        direct = float(np.linalg.norm(dst_pos - src_pos))
+        u = dst.bary[0] - src.bary[0]
+        sides = lengths[mesh.face_edges[dst.face[0]]] ** 2  # side i joins corners i and i + 1
+        direct = float(np.sqrt(max(-sum(u[i] * u[(i + 1) % 3] * sides[i] for i in range(3)), 0.0)))
         if direct <= best_length:
             return _make_path(mesh, [src_pos, dst_pos], [src, dst], direct)
     if not np.isfinite(best_length):
