@@ -101,7 +101,6 @@ class ExactGeodesicMesh {
   index_t inner_vertex(index_t v) const { return vertex_inner.empty() ? v : vertex_inner[v]; }
   index_t inner_face(index_t f) const { return face_inner.empty() ? f : face_inner[f]; }
   index_t user_face(index_t g) const { return face_user.empty() ? g : face_user[g]; }
-  index_t user_vertex(index_t v) const { return vertex_user.empty() ? v : vertex_user[v]; }
 };
 
 ExactResult exact_geodesics(const ExactGeodesicMesh& em, const std::vector<ExactSource>& sources,
