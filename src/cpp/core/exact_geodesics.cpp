@@ -755,8 +755,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   std::size_t n_targets = 0;
   if (!options.targets.empty()) {
     is_target.assign(n, 0);
-    for (index_t t : options.targets) {
-      GEODESIA_REQUIRE(t >= 0 && t < n, "target " << t << " is out of range");
+    for (index_t t : options.targets) {  // checked by exact_geodesics
       n_targets += !is_target[t];
       is_target[t] = 1;
     }

@@ -37,16 +37,22 @@ def as_target_vertices(mesh: TriangleMesh, targets: Any, where: str) -> np.ndarr
     return np.unique(np.concatenate([pts.vertex[pts.is_vertex], corners])).astype(np.int32)
 
 
+def in_face_sq_distances(mesh: TriangleMesh, lengths: np.ndarray, faces: np.ndarray, a: np.ndarray,
+                         b: np.ndarray) -> np.ndarray:
+    """(k,) squared distances between the points of barycentric ``a`` and ``b`` (rows) inside
+    ``faces``, in the metric of the edge ``lengths`` (the flat triangle they span, whatever the
+    embedding): for u = b − a (summing to 0), |u|² = −Σ_{i<j} u_i u_j d_ij²."""
+    sides = lengths[mesh.face_edges[faces]] ** 2  # side i joins corners i and i + 1
+    u = b - a
+    return np.maximum(-sum(u[:, i] * u[:, (i + 1) % 3] * sides[:, i] for i in range(3)), 0.0)
+
+
 def corner_sq_distances(mesh: TriangleMesh, lengths: np.ndarray, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
     """(k, 3) squared distances from the points (faces, barycentric) to their face's corners in the
-    metric of the edge ``lengths`` (the flat triangle they span, whatever the embedding):
-    |p − c_i|² = Σ_j b_j d_ij² − Σ_{j<k} b_j b_k d_jk²."""
-    sides = lengths[mesh.face_edges[faces]] ** 2  # side i joins corners i and i + 1
-    d = np.zeros((len(faces), 3, 3))
-    for i in range(3):
-        d[:, i, (i + 1) % 3] = d[:, (i + 1) % 3, i] = sides[:, i]
-    cross = sum(bary[:, i] * bary[:, (i + 1) % 3] * sides[:, i] for i in range(3))
-    return np.maximum(np.einsum("kj,kij->ki", bary, d) - cross[:, None], 0.0)
+    metric of the edge ``lengths``."""
+    corners = np.eye(3)
+    return np.stack([in_face_sq_distances(mesh, lengths, faces, bary, np.broadcast_to(corners[i], bary.shape))
+                     for i in range(3)], axis=1)
 
 
 def corner_seeds(mesh: TriangleMesh, pts: PointSet, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

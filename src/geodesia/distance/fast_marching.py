@@ -73,9 +73,8 @@ class FastMarchingSolver:
         self.mesh = mesh
         self.update = update
         self._user_lengths, self._lengths = front_lengths(mesh, edge_lengths, "FastMarchingSolver")
-        lengths = self._lengths
         self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
-        self._fm = _core.FastMarchingMesh(self._order.inner.connectivity, lengths, bool(unfold_obtuse),
+        self._fm = _core.FastMarchingMesh(self._order.inner.connectivity, self._lengths, bool(unfold_obtuse),
                                           int(max_unfold_steps))
         self.n_obtuse = int(self._fm.n_obtuse)
         self.n_unfolded = int(self._fm.n_unfolded)

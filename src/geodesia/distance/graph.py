@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..mesh import TriangleMesh
 from ..points import PointSet, SurfacePoints, as_points
 from ..results import Path, PropagationResult
-from ._front import check_edge_lengths, corner_sq_distances, front_args
+from ._front import check_edge_lengths, corner_sq_distances, front_args, in_face_sq_distances
 
 __all__ = ["GraphSolver"]
 
@@ -130,12 +130,9 @@ def _backtrack(mesh: TriangleMesh, lengths: np.ndarray, src: PointSet, dst: Poin
         seg = np.sqrt(corner_sq_distances(mesh, lengths, dst.face[:1], dst.bary[:1])[0])
         ends = [(float(result.distance[c] + s), int(c)) for c, s in zip(corners, seg)]
     best_length, end_vertex = min(ends)
-    # Two points in one face are joined by the straight segment inside it: for the displacement
-    # u = b_dst − b_src (summing to 0), |u|² = −Σ_{i<j} u_i u_j d_ij².
+    # Two points in one face are joined by the straight segment inside it.
     if not src.is_vertex[0] and not dst.is_vertex[0] and src.face[0] == dst.face[0]:
-        u = dst.bary[0] - src.bary[0]
-        sides = lengths[mesh.face_edges[dst.face[0]]] ** 2  # side i joins corners i and i + 1
-        direct = float(np.sqrt(max(-sum(u[i] * u[(i + 1) % 3] * sides[i] for i in range(3)), 0.0)))
+        direct = float(np.sqrt(in_face_sq_distances(mesh, lengths, dst.face[:1], src.bary[:1], dst.bary[:1])[0]))
         if direct <= best_length:
             return _make_path(mesh, [src_pos, dst_pos], [src, dst], direct)
     if not np.isfinite(best_length):

@@ -54,9 +54,8 @@ class VirtualSourceSolver:
             raise InputError(f"VirtualSourceSolver: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         self.mesh = mesh
         _, self._lengths = front_lengths(mesh, edge_lengths, "VirtualSourceSolver")
-        lengths = self._lengths
         self._order = mesh._local_order  # the front runs on the mesh renumbered for cache locality
-        self._vm = _core.VirtualSourceMesh(self._order.inner.connectivity, lengths)
+        self._vm = _core.VirtualSourceMesh(self._order.inner.connectivity, self._lengths)
         self.last_expansions = 0
 
     def propagate(self, sources: Any, *, max_distance: float | None = None) -> PropagationResult:
