@@ -195,6 +195,20 @@ def test_targets_and_max_distance():
     assert np.all(np.isinf(capped[~inside]))
 
 
+def test_one_label_is_filled_in_where_reached():
+    """With one source (or several sharing a label) the front tracks no labels and fills them in
+    at the end: the source's label wherever a distance is final, -1 elsewhere."""
+    m = gd.examples.plane_grid(40, 40)
+    solver = gd.FastMarchingSolver(m)
+    for kwargs in ({}, {"max_distance": 0.3}, {"targets": [41]}):
+        r = solver.propagate(0, **kwargs)
+        reached = np.isfinite(r.distance)
+        assert reached.sum() >= 3 and np.all(r.nearest_source[reached] == 0)
+        assert np.all(r.nearest_source[~reached] == -1) and (kwargs == {}) == reached.all()
+    d = gd.FastMarchingSolver(two_components()).propagate(0)
+    assert np.array_equal(d.nearest_source == 0, np.isfinite(d.distance))
+
+
 def test_robust_on_non_manifold_disconnected_and_unreferenced():
     d = gd.FastMarchingSolver(fin()).distance(2)
     assert np.all(np.isfinite(d))

@@ -198,8 +198,13 @@ void FastMarchingMesh::find_virtual(index_t face, int corner, int max_steps) {
   }
 }
 
-FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<FastMarchingSeed>& seeds,
-                                 const FastMarchingOptions& options) {
+namespace {
+
+// TrackLabels: the seeds carry different labels. With one label, nearest-source labels need no
+// reads or writes in the loop (and no mixed-label test): they are filled in at the end.
+template <bool TrackLabels>
+FastMarchingResult march(const FastMarchingMesh& fm, const std::vector<FastMarchingSeed>& seeds,
+                         const FastMarchingOptions& options) {
   const MeshConnectivity& m = fm.mesh();
   const index_t n = m.n_vertices;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
@@ -255,27 +260,28 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
     auto consider = [&](double value, index_t l) {
       if (value < best) best = value, label = l;
     };
-    if (a_done) consider(da + b, r.label[ia]);
-    if (b_done) consider(db + a, r.label[ib]);
+    auto same_label = [&](index_t x, index_t y) { return !TrackLabels || r.label[x] == r.label[y]; };
+    if (a_done) consider(da + b, TrackLabels ? r.label[ia] : 0);
+    if (b_done) consider(db + a, TrackLabels ? r.label[ib] : 0);
     // Mixed-label faces keep edge updates: a planar front between two sources undercuts.
     // A triangle value is at least max(da, db): skip the solve when that cannot beat what we have.
-    if (a_done && b_done && r.label[ia] == r.label[ib] && std::max(da, db) < std::min(best, r.distance[c]))
-      consider(solve(da, db, a, b, 0.5 * (a * a + b * b - o * o)), r.label[ia]);
+    if (a_done && b_done && same_label(ia, ib) && std::max(da, db) < std::min(best, r.distance[c]))
+      consider(solve(da, db, a, b, 0.5 * (a * a + b * b - o * o)), TrackLabels ? r.label[ia] : 0);
     if (virtual_c >= 0) {
       const FastMarchingMesh::Virtual& vt = fm.virtuals[virtual_c];
       if (usable(vt.vertex)) {
         const double dv = r.distance[vt.vertex];
-        const index_t lv = r.label[vt.vertex];
+        const index_t lv = TrackLabels ? r.label[vt.vertex] : 0;
         consider(dv + vt.c, lv);  // the unfolded segment C–V' runs inside the strip
         const double cap = std::min(best, r.distance[c]);
-        if (a_done && r.label[ia] == lv && std::max(da, dv) < cap) consider(solve(da, dv, vt.c, b, vt.c * b * vt.cos_a), lv);
-        if (b_done && r.label[ib] == lv && std::max(dv, db) < std::min(best, r.distance[c]))
+        if (a_done && same_label(ia, vt.vertex) && std::max(da, dv) < cap) consider(solve(da, dv, vt.c, b, vt.c * b * vt.cos_a), lv);
+        if (b_done && same_label(ib, vt.vertex) && std::max(dv, db) < std::min(best, r.distance[c]))
           consider(solve(dv, db, a, vt.c, a * vt.c * vt.cos_b), lv);
       }
     }
     if (best < r.distance[c] && best <= options.max_distance) {
       r.distance[c] = best;
-      r.label[c] = label;
+      if (TrackLabels) r.label[c] = label;
       state[c] = kFront;
       double key = best;
       if (guided) {
@@ -314,7 +320,18 @@ FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<F
         r.distance[v] = kInf;
         r.label[v] = -1;
       }
+  if (!TrackLabels)
+    for (index_t v = 0; v < n; ++v) r.label[v] = state[v] == kComputed ? seeds.front().label : -1;
   return r;
+}
+
+}  // namespace
+
+FastMarchingResult fast_marching(const FastMarchingMesh& fm, const std::vector<FastMarchingSeed>& seeds,
+                                 const FastMarchingOptions& options) {
+  bool several_labels = false;
+  for (const FastMarchingSeed& s : seeds) several_labels = several_labels || s.label != seeds.front().label;
+  return several_labels ? march<true>(fm, seeds, options) : march<false>(fm, seeds, options);
 }
 
 }  // namespace geodesia
