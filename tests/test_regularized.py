@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import numpy as np
@@ -51,13 +52,14 @@ def test_unique_minimiser_from_different_starts():
     assert np.abs(a - b).max() < 1e-2 * a.max()
 
 
-def test_fused_step_matches_the_sparse_operators():
+@pytest.mark.parametrize("side", [9, 45])  # 128 faces on one thread; 3,872 split between two
+def test_fused_step_matches_the_sparse_operators(side):
     """The C++ z/y step equals the textbook formulas written with G and D = GᵀA."""
     from geodesia import _core
     from geodesia.distance.regularized import _project
 
     rng = np.random.default_rng(0)
-    m = gd.examples.plane_grid(9, 9, jitter=0.3, seed=4)
+    m = gd.examples.plane_grid(side, side, jitter=0.3, seed=4)
     m = gd.TriangleMesh(m.vertices, m.faces[rng.permutation(m.n_faces)])  # the step sorts them
     solver = gd.RegularizedSolver(m)
     assert np.any(solver._step_order != np.arange(m.n_faces))
@@ -104,6 +106,27 @@ def test_fused_step_matches_the_sparse_operators():
         step(u, rho, relax, z, z, Dz, Dy)
     with pytest.raises(TypeError):  # a converted copy would take the in-place update, silently
         step(u, rho, relax, z.astype(np.float32), y, Dz, Dy)
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_step_after_fork_runs_without_the_parents_helper_thread():
+    """The step's second thread lives in the process that started it: a forked child (which has
+    no such thread) runs both halves itself instead of waiting for it."""
+    import multiprocessing
+
+    global _FORKED_SOLVER
+    _FORKED_SOLVER = gd.RegularizedSolver(gd.examples.plane_grid(45, 45))
+    d = _FORKED_SOLVER.distance(0)  # starts the helper thread in this process
+    with multiprocessing.get_context("fork").Pool(1) as pool:  # the child inherits the solver
+        child = pool.apply_async(_distance_in_forked_child, (0,)).get(timeout=60)
+    np.testing.assert_allclose(child, d, rtol=1e-12, atol=1e-12)
+
+
+_FORKED_SOLVER = None
+
+
+def _distance_in_forked_child(source):
+    return _FORKED_SOLVER.distance(source)
 
 
 def test_face_order_does_not_change_the_result():

@@ -5,8 +5,13 @@
 #include <limits>
 
 #include "require.h"
+#include "split_range.h"
 
 namespace geodesia {
+
+namespace {
+constexpr std::int64_t kParallelFaces = 3000;  // below, waking the helper costs more than half a pass
+}  // namespace
 
 AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,
                                    const double* face_weight, const double* vertex_weight, std::int64_t n) {
@@ -22,6 +27,7 @@ AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_fac
     for (int c = 0; c < 4; ++c) face.gradient[c] = gradient[6 * f + c];  // corners 0 and 1
     face.weight = face_weight[f];
   }
+  scratch_.resize(4 * n);
   inv_vertex_weight_.resize(n);
   for (std::int64_t i = 0; i < n; ++i) {
     GEODESIA_REQUIRE(vertex_weight[i] > 0 && std::isfinite(vertex_weight[i]),
@@ -34,48 +40,63 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
                                      double* div_z, double* div_y) const {
   GEODESIA_REQUIRE(std::isfinite(rho) && rho > 0 && std::isfinite(relax), "rho must be > 0, relax finite");
   const std::int64_t nf = n_faces(), n = n_vertices();
-  std::vector<double> new_div_z(n, 0.0);
-  std::fill(div_y, div_y + n, 0.0);
-  AdmmStepNorms norms;
   const double inv_rho = 1.0 / rho;
-  // Memory-bound (about 120 bytes per face read or written): one pass is the point.
-  for (std::int64_t f = 0; f < nf; ++f) {
-    const Face& face = faces_[f];
-    const std::int32_t* v = face.vertex;
-    const double* g = face.gradient;
-    const double g2x = -(g[0] + g[2]), g2y = -(g[1] + g[3]);
-    const double u0 = u[v[0]], u1 = u[v[1]], u2 = u[v[2]];
-    const double gx = g[0] * u0 + g[2] * u1 + g2x * u2;
-    const double gy = g[1] * u0 + g[3] * u1 + g2y * u2;
-    double* zf = z + 2 * f;
-    double* yf = y + 2 * f;
-    const double hx = relax * gx + (1 - relax) * zf[0];
-    const double hy = relax * gy + (1 - relax) * zf[1];
-    double px = hx + yf[0] * inv_rho, py = hy + yf[1] * inv_rho;
-    const double scale = 1.0 / std::sqrt(std::max(px * px + py * py, 1.0));  // onto the unit disc
-    px *= scale;
-    py *= scale;
-    zf[0] = px;
-    zf[1] = py;
-    yf[0] += rho * (hx - px);
-    yf[1] += rho * (hy - py);
-    const double w = face.weight;
-    norms.primal += w * ((gx - px) * (gx - px) + (gy - py) * (gy - py));
-    norms.gradient += w * (gx * gx + gy * gy);
-    norms.z += w * (px * px + py * py);
-    const double wzx = w * px, wzy = w * py, wyx = w * yf[0], wyy = w * yf[1];
-    new_div_z[v[0]] += g[0] * wzx + g[1] * wzy;
-    div_y[v[0]] += g[0] * wyx + g[1] * wyy;
-    new_div_z[v[1]] += g[2] * wzx + g[3] * wzy;
-    div_y[v[1]] += g[2] * wyx + g[3] * wyy;
-    new_div_z[v[2]] += g2x * wzx + g2y * wzy;
-    div_y[v[2]] += g2x * wyx + g2y * wyy;
-  }
+  // Two halves of the faces on two threads (an iteration is this pass and one back-substitution,
+  // which is single-threaded): each half scatters into divergences of its own, summed below.
+  std::lock_guard<std::mutex> lock(scratch_mutex_);
+  double* div = scratch_.data();  // per half: Gᵀ A z, Gᵀ A y
+  AdmmStepNorms half_norms[2];
+  helper_.for_halves(nf, kParallelFaces, [&](std::int64_t begin, std::int64_t end, int half) {
+    double* new_div_z = div + 2 * half * n;
+    double* new_div_y = new_div_z + n;
+    std::fill(new_div_z, new_div_z + 2 * n, 0.0);
+    AdmmStepNorms norms;  // a local: the two halves' records share a cache line
+    for (std::int64_t f = begin; f < end; ++f) {
+      const Face& face = faces_[f];
+      const std::int32_t* v = face.vertex;
+      const double* g = face.gradient;
+      const double g2x = -(g[0] + g[2]), g2y = -(g[1] + g[3]);
+      const double u0 = u[v[0]], u1 = u[v[1]], u2 = u[v[2]];
+      const double gx = g[0] * u0 + g[2] * u1 + g2x * u2;
+      const double gy = g[1] * u0 + g[3] * u1 + g2y * u2;
+      double* zf = z + 2 * f;
+      double* yf = y + 2 * f;
+      const double hx = relax * gx + (1 - relax) * zf[0];
+      const double hy = relax * gy + (1 - relax) * zf[1];
+      double px = hx + yf[0] * inv_rho, py = hy + yf[1] * inv_rho;
+      const double scale = 1.0 / std::sqrt(std::max(px * px + py * py, 1.0));  // onto the unit disc
+      px *= scale;
+      py *= scale;
+      zf[0] = px;
+      zf[1] = py;
+      yf[0] += rho * (hx - px);
+      yf[1] += rho * (hy - py);
+      const double w = face.weight;
+      norms.primal += w * ((gx - px) * (gx - px) + (gy - py) * (gy - py));
+      norms.gradient += w * (gx * gx + gy * gy);
+      norms.z += w * (px * px + py * py);
+      const double wzx = w * px, wzy = w * py, wyx = w * yf[0], wyy = w * yf[1];
+      new_div_z[v[0]] += g[0] * wzx + g[1] * wzy;
+      new_div_y[v[0]] += g[0] * wyx + g[1] * wyy;
+      new_div_z[v[1]] += g[2] * wzx + g[3] * wzy;
+      new_div_y[v[1]] += g[2] * wyx + g[3] * wyy;
+      new_div_z[v[2]] += g2x * wzx + g2y * wzy;
+      new_div_y[v[2]] += g2x * wyx + g2y * wyy;
+    }
+    half_norms[half] = norms;
+  });
+  AdmmStepNorms norms;
+  norms.primal = half_norms[0].primal + half_norms[1].primal;
+  norms.gradient = half_norms[0].gradient + half_norms[1].gradient;
+  norms.z = half_norms[0].z + half_norms[1].z;
+  const double *dz0 = div, *dy0 = dz0 + n, *dz1 = dy0 + n, *dy1 = dz1 + n;
   for (std::int64_t i = 0; i < n; ++i) {
-    const double change = new_div_z[i] - div_z[i];
+    const double new_z = dz0[i] + dz1[i];
+    const double change = new_z - div_z[i];
+    div_y[i] = dy0[i] + dy1[i];
     norms.div_z_change += change * change * inv_vertex_weight_[i];
     norms.div_y += div_y[i] * div_y[i] * inv_vertex_weight_[i];
-    div_z[i] = new_div_z[i];
+    div_z[i] = new_z;
   }
   return norms;
 }

@@ -3,7 +3,10 @@
 // divergences and the residual norms take one pass over the faces instead of a dozen numpy passes.
 #pragma once
 #include <cstdint>
+#include <mutex>
 #include <vector>
+
+#include "split_range.h"
 
 namespace geodesia {
 
@@ -24,7 +27,8 @@ class AdmmGradientStep {
 
   // Per face, with g = ∇u:  ĝ = relax·g + (1 − relax)·z_f,  z_f ← ĝ + y_f/ρ projected onto the
   // unit disc,  y_f ← y_f + ρ(ĝ − z_f).  z, y (2F,) are updated in place; div_z (n,) holds Gᵀ A z
-  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y.
+  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y. From 3,000
+  // faces the pass runs on two threads (halves of the faces; the helper is kept between calls).
   AdmmStepNorms step(const double* u, double rho, double relax, double* z, double* y, double* div_z,
                      double* div_y) const;
 
@@ -40,6 +44,9 @@ class AdmmGradientStep {
   };
   std::vector<Face> faces_;
   std::vector<double> inv_vertex_weight_;  // (n,)
+  mutable HelperThread helper_;            // the pass's second half, on every iteration
+  mutable std::vector<double> scratch_;    // (4n,): each half's divergences
+  mutable std::mutex scratch_mutex_;       // one step at a time uses them
 };
 
 }  // namespace geodesia
