@@ -247,14 +247,18 @@ FastMarchingResult march(const FastMarchingMesh& fm, const std::vector<FastMarch
   };
   // The best value for corner c with face neighbours A (next corner, |CA| = b) and B (previous
   // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
-  auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c) {
-    if (state[c] == kComputed || state[c] == kSeed) return;
+  // `accepted`: which support is the vertex just accepted (1: A, 2: B, 0: neither), whose state
+  // and value the caller holds.
+  auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c,
+                    int accepted, double accepted_value) {
+    if (state[c] >= kComputed) return;  // computed or a seed
     // Guided (A*): a support still on the front lends its tentative value (an upper bound of
     // its final one, so the update stays an upper bound): accepted out of value order, a vertex
     // would otherwise often see one accepted support and take the edge update (graph error).
     auto usable = [&](index_t x) { return state[x] == kComputed || (guided && state[x] != kFar); };
-    const bool a_done = usable(ia), b_done = usable(ib);
-    const double da = r.distance[ia], db = r.distance[ib];
+    const bool a_done = accepted == 1 || usable(ia), b_done = accepted == 2 || usable(ib);
+    const double da = accepted == 1 ? accepted_value : r.distance[ia];
+    const double db = accepted == 2 ? accepted_value : r.distance[ib];
     double best = kInf;
     index_t label = -1;
     auto consider = [&](double value, index_t l) {
@@ -299,18 +303,19 @@ FastMarchingResult march(const FastMarchingMesh& fm, const std::vector<FastMarch
     if (!heap.empty()) __builtin_prefetch(fm.fans.data() + m.vertex_face_offsets[heap.top()]);
 #endif
     state[v] = kComputed;
+    const double dv = r.distance[v];
     ++r.accepted;
     if (!is_target.empty() && is_target[v] && --targets_left == 0) break;
     // Faces (v, p, q): p's neighbours are A = q, B = v; q's are A = v, B = p.
     for (index_t k = m.vertex_face_offsets[v]; k < m.vertex_face_offsets[v + 1]; ++k) {
       const FastMarchingMesh::FanEntry& e = fm.fans[k];
-      update(e.p, e.q, v, e.pq, e.vp, e.vq, e.virtual_p);
-      update(e.q, v, e.p, e.vq, e.pq, e.vp, e.virtual_q);
+      update(e.p, e.q, v, e.pq, e.vp, e.vq, e.virtual_p, 2, dv);
+      update(e.q, v, e.p, e.vq, e.pq, e.vp, e.virtual_q, 1, dv);
     }
     // Obtuse corners elsewhere that use v as their virtual vertex.
     for (index_t k = fm.virtual_offsets[v]; k < fm.virtual_offsets[v + 1]; ++k) {
       const FastMarchingMesh::VirtualUse& u = fm.virtual_uses[k];
-      update(u.c, u.a_vertex, u.b_vertex, u.b, u.a, u.ab, u.virtual_c);
+      update(u.c, u.a_vertex, u.b_vertex, u.b, u.a, u.ab, u.virtual_c, 0, 0.0);
     }
   }
   // After an early stop, what is left in the heap is tentative.
