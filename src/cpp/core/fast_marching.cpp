@@ -103,16 +103,19 @@ FastMarchingMesh::FastMarchingMesh(const MeshConnectivity& mesh, const double* e
           ++n_obtuse_;
           find_virtual(f, i, max_unfold_steps);
         }
+  // Face by face (each vertex's faces are listed in increasing order, so a running slot per
+  // vertex finds the entry): sequential reads, where a walk vertex by vertex read the faces
+  // scattered (twice as slow on a mesh stored in no spatial order).
   fans.resize(mesh.vertex_faces.size());
-  for (index_t v = 0; v < mesh.n_vertices; ++v)
-    for (index_t k = mesh.vertex_face_offsets[v]; k < mesh.vertex_face_offsets[v + 1]; ++k) {
-      const Face& face = faces[mesh.vertex_faces[k]];
-      int i = 0;
-      while (face.vertex[i] != v) ++i;
+  std::vector<index_t> slot(mesh.vertex_face_offsets.begin(), mesh.vertex_face_offsets.end() - 1);
+  for (index_t f = 0; f < m; ++f) {
+    const Face& face = faces[f];
+    for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3, l = (i + 2) % 3;  // p at corner j, q at corner l
-      fans[k] = {face.vertex[j], face.vertex[l], face.virtual_index[j], face.virtual_index[l],
-                 face.side[i], face.side[l], face.side[j]};
+      fans[slot[face.vertex[i]]++] = {face.vertex[j], face.vertex[l], face.virtual_index[j], face.virtual_index[l],
+                                      face.side[i], face.side[l], face.side[j]};
     }
+  }
   // Reverse map: virtual vertex -> the obtuse corners (3f + i) that use it.
   virtual_offsets.assign(static_cast<std::size_t>(mesh.n_vertices) + 1, 0);
   for (const Face& face : faces)
