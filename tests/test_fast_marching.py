@@ -374,6 +374,25 @@ def test_virtual_source_multi_source_face_points_and_max_distance():
     assert solver.last_expansions >= m.n_faces // 10
 
 
+def test_virtual_source_queries_do_not_leak_into_each_other():
+    """The solver keeps its queue between queries (and a concurrent query makes its own): an
+    early stop leaving entries behind, another source, labels, then the first query again —
+    each equal to a fresh solver's answer."""
+    import concurrent.futures
+
+    m = gd.examples.plane_grid(30, 30, jitter=0.3, seed=2)
+    solver = gd.VirtualSourceSolver(m)
+    first = solver.distance(7)
+    solver.distance(400, max_distance=0.2)
+    solver.propagate([3, 600])
+    np.testing.assert_array_equal(solver.distance(7), first)
+    np.testing.assert_array_equal(gd.VirtualSourceSolver(m).distance(600), solver.distance(600))
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(solver.distance, [7, 600] * 4))
+    for d, s in zip(results, [7, 600] * 4):
+        np.testing.assert_array_equal(d, first if s == 7 else solver.distance(600))
+
+
 def test_virtual_source_robustness():
     d = gd.VirtualSourceSolver(fin()).distance(2)
     assert np.all(np.isfinite(d)) and d[2] == 0

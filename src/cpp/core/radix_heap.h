@@ -53,6 +53,16 @@ class RadixHeap {
     for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);
   }
 
+  // Empties the heap for a new front, keeping its buckets' buffers.
+  void reset(double quantum = 0) {
+    for (auto& b : buckets_) b.clear();
+    for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);
+    for (std::uint64_t& w : occupied_) w = 0;
+    last_ = 0;
+    size_ = 0;
+    inverse_quantum_ = KeepKeys && quantum > 0 ? 1 / quantum : 0;
+  }
+
   bool empty() const { return size_ == 0; }
   std::size_t size() const { return size_; }
 

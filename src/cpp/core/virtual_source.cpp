@@ -98,7 +98,12 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   // below the last popped one (a label-correcting front; such a key comes out next) and pushes
   // are appends, not a 4-ary heap's sifts and position updates (the macaque: 8 % faster, the
   // same answers). Ordered to 1e-7 of the longest edge.
-  RadixHeap<index_t, true, 4> heap(1e-7 * std::max(vm.longest_edge, 1e-300));
+  // (A local, moved in and out of the mesh's cache: as a reference it ran 15 % slower — the
+  // compiler must then assume the state writes may touch it.)
+  std::unique_lock<std::mutex> cached(vm.queue_mutex, std::try_to_lock);
+  RadixHeap<index_t, true, 4> heap;
+  if (cached.owns_lock()) heap = std::move(vm.queue);
+  heap.reset(1e-7 * std::max(vm.longest_edge, 1e-300));
 
   // Centroid distance from squared corner distances: |c − S|² = mean q − (ℓ0² + ℓ1² + ℓ2²)/9.
   auto centroid_distance = [&](index_t f, const double q[3]) {
@@ -223,6 +228,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
     }
   }
 
+  if (cached.owns_lock()) vm.queue = std::move(heap);
   r.distance.assign(m.n_vertices, kInf);
   r.label.assign(m.n_vertices, -1);
   for (index_t f = 0; f < nf; ++f) {

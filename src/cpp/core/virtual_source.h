@@ -4,9 +4,11 @@
 #pragma once
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 #include "mesh_connectivity.h"
+#include "radix_heap.h"
 
 namespace geodesia {
 
@@ -54,6 +56,10 @@ class VirtualSourceMesh {
   const MeshConnectivity& mesh;
   std::vector<Face> faces;
   double longest_edge = 0;
+  // The front's queue, kept between queries: regrowing its buckets' buffers each time cost 4 %
+  // of a query on the small meshes. One query at a time takes it; a concurrent one makes its own.
+  mutable std::mutex queue_mutex;
+  mutable RadixHeap<index_t, true, 4> queue;
 };
 
 // Vertex sources are given as seeds on each incident face.
