@@ -52,7 +52,7 @@ def test_unique_minimiser_from_different_starts():
     assert np.abs(a - b).max() < 1e-2 * a.max()
 
 
-@pytest.mark.parametrize("side", [9, 45])  # 128 faces on one thread; 3,872 split between two
+@pytest.mark.parametrize("side", [9, 105])  # 128 faces on one thread; 21,632 split between two
 def test_fused_step_matches_the_sparse_operators(side):
     """The C++ z/y step equals the textbook formulas written with G and D = GᵀA."""
     from geodesia import _core
@@ -115,7 +115,7 @@ def test_step_after_fork_runs_without_the_parents_helper_thread():
     import multiprocessing
 
     global _FORKED_SOLVER
-    _FORKED_SOLVER = gd.RegularizedSolver(gd.examples.plane_grid(45, 45))
+    _FORKED_SOLVER = gd.RegularizedSolver(gd.examples.plane_grid(105, 105))  # two threads
     d = _FORKED_SOLVER.distance(0)  # starts the helper thread in this process
     with multiprocessing.get_context("fork").Pool(1) as pool:  # the child inherits the solver
         child = pool.apply_async(_distance_in_forked_child, (0,)).get(timeout=60)

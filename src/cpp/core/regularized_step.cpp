@@ -10,7 +10,9 @@
 namespace geodesia {
 
 namespace {
-constexpr std::int64_t kParallelFaces = 3000;  // below, waking the helper costs more than half a pass
+// Below, waking the helper and the second core's availability cost about what half a pass saves
+// (5,856-12,946 faces: no gain measured; 52k faces 10 % an iteration).
+constexpr std::int64_t kParallelFaces = 20000;
 }  // namespace
 
 AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_faces, const double* gradient,

@@ -27,7 +27,7 @@ class AdmmGradientStep {
 
   // Per face, with g = ∇u:  ĝ = relax·g + (1 − relax)·z_f,  z_f ← ĝ + y_f/ρ projected onto the
   // unit disc,  y_f ← y_f + ρ(ĝ − z_f).  z, y (2F,) are updated in place; div_z (n,) holds Gᵀ A z
-  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y. From 3,000
+  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y. From 20,000
   // faces the pass runs on two threads (halves of the faces; the helper is kept between calls).
   AdmmStepNorms step(const double* u, double rho, double relax, double* z, double* y, double* div_z,
                      double* div_y) const;
