@@ -400,8 +400,14 @@ def test_virtual_source_robustness():
     assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))
     lonely = gd.TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 3, 3]], [[0, 1, 2]])
     assert gd.VirtualSourceSolver(lonely).distance(3).tolist() == [np.inf, np.inf, np.inf, 0.0]
-    with pytest.raises(ValueError, match="out of range"):
-        gd.VirtualSourceSolver(lonely)._vm.run(np.array([7], np.int32), np.zeros((1, 3)), np.zeros(1, np.int32), np.inf)
+    no_vertex, no_face = (np.zeros(0, np.int32),) * 2, (np.zeros(0, np.int32), np.zeros((0, 3)), np.zeros(0, np.int32))
+    vm = gd.VirtualSourceSolver(lonely)._vm
+    with pytest.raises(ValueError, match="seed face 7 is out of range"):
+        vm.run(*no_vertex, np.array([7], np.int32), np.zeros((1, 3)), np.zeros(1, np.int32), np.inf)
+    with pytest.raises(ValueError, match="source vertex 9 is out of range"):
+        vm.run(np.array([9], np.int32), np.zeros(1, np.int32), *no_face, np.inf)
+    with pytest.raises(ValueError, match="disagree"):
+        vm.run(np.array([0], np.int32), np.zeros(2, np.int32), *no_face, np.inf)
 
 
 def test_landmarks_sit_on_the_periphery_and_cut_a_far_query():

@@ -87,7 +87,8 @@ VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* ed
   }
 }
 
-VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceSeed>& seeds,
+VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceVertex>& vertices,
+                                               const std::vector<VirtualSourceSeed>& face_seeds,
                                                const VirtualSourceOptions& options) {
   const MeshConnectivity& m = vm.mesh;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
@@ -112,6 +113,26 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
     return std::sqrt(std::max(v, 0.0));
   };
 
+  // The seeds in label order: face seeds as given, vertex sources expanded over their faces.
+  std::vector<VirtualSourceSeed> seeds;
+  seeds.reserve(face_seeds.size() + 8 * vertices.size());
+  for (std::size_t i = 0, j = 0; i < vertices.size() || j < face_seeds.size();) {
+    if (j < face_seeds.size() && (i == vertices.size() || face_seeds[j].label < vertices[i].label)) {
+      seeds.push_back(face_seeds[j++]);
+      continue;
+    }
+    const VirtualSourceVertex& v = vertices[i++];
+    GEODESIA_REQUIRE(v.vertex >= 0 && v.vertex < m.n_vertices, "source vertex " << v.vertex << " is out of range");
+    for (index_t k = m.vertex_face_offsets[v.vertex]; k < m.vertex_face_offsets[v.vertex + 1]; ++k) {
+      const index_t f = m.vertex_faces[k];
+      const int c = corner_of(m, f, v.vertex);
+      VirtualSourceSeed s{f, {0, 0, 0}, v.label};
+      const double* side = vm.faces[f].side;  // side i joins corners i and i + 1
+      s.sq_dist[(c + 1) % 3] = side[c] * side[c];
+      s.sq_dist[(c + 2) % 3] = side[(c + 2) % 3] * side[(c + 2) % 3];
+      seeds.push_back(s);
+    }
+  }
   for (const VirtualSourceSeed& s : seeds) {
     GEODESIA_REQUIRE(s.face >= 0 && s.face < nf, "seed face " << s.face << " is out of range");
     for (double q : s.sq_dist) GEODESIA_REQUIRE(std::isfinite(q) && q >= 0, "seed distance " << q << " is invalid");

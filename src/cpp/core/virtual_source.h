@@ -18,6 +18,11 @@ struct VirtualSourceSeed {
   index_t label;
 };
 
+struct VirtualSourceVertex {  // a source at a vertex: it seeds every face around it
+  index_t vertex;
+  index_t label;
+};
+
 struct VirtualSourceOptions {
   double max_distance = std::numeric_limits<double>::infinity();
 };
@@ -62,8 +67,10 @@ class VirtualSourceMesh {
   mutable RadixHeap<index_t, true, 4> queue;
 };
 
-// Vertex sources are given as seeds on each incident face.
-VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceSeed>& seeds,
+// Vertex sources seed each face around them (0 at the vertex, the squared sides from it at the
+// other corners); `seeds` are face seeds (face points). Both are taken in label order, merged.
+VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceVertex>& vertices,
+                                               const std::vector<VirtualSourceSeed>& seeds,
                                                const VirtualSourceOptions& options);
 
 }  // namespace geodesia

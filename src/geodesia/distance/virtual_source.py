@@ -73,8 +73,8 @@ class VirtualSourceSolver:
     def _run(self, sources: Any, max_distance: Any, where: str):
         pts = self._order.points(as_points(self.mesh, sources, where))
         limit = check_max_distance(max_distance, where)
-        faces, sq, labels, lonely = self._seeds(pts)
-        dist, label, expansions = self._vm.run(faces, sq, labels, limit)
+        *seeds, lonely = self._seeds(pts)
+        dist, label, expansions = self._vm.run(*seeds, limit)
         self.last_expansions = int(expansions)
         dist[lonely] = 0.0  # unreferenced vertex sources
         label[lonely] = np.flatnonzero(pts.is_vertex)[np.isin(pts.vertex[pts.is_vertex], lonely)][:len(lonely)] \
@@ -82,22 +82,16 @@ class VirtualSourceSolver:
         return self._order.field(dist), self._order.field(label)
 
     def _seeds(self, pts):
-        """Each vertex source seeds its incident faces; a face point its own face (inner numbering)."""
-        mesh = self._order.inner
-        c = mesh.connectivity
-        offsets, incident = np.asarray(c.vertex_face_offsets), np.asarray(c.vertex_faces)
-        faces, bary, labels, lonely = [], [], [], []
-        for k, (v, f, b) in enumerate(zip(pts.vertex, pts.face, pts.bary)):
-            around = incident[offsets[v]:offsets[v + 1]] if v >= 0 else np.array([f])
-            if v >= 0 and len(around) == 0:
-                lonely.append(int(v))
-                continue
-            faces.append(around)
-            bary.append((mesh.faces[around] == v).astype(float) if v >= 0 else b[None])
-            labels.append(np.full(len(around), k))
-        if not faces:
-            return np.zeros(0, np.int32), np.zeros((0, 3)), np.zeros(0, np.int32), np.array(lonely, np.int64)
-        faces = np.concatenate(faces)
-        # Squared corner distances in the solver's metric (its edge lengths, not the embedding).
-        sq = corner_sq_distances(mesh, self._lengths, faces, np.concatenate(bary))
-        return faces.astype(np.int32), sq, np.concatenate(labels).astype(np.int32), np.array(lonely, np.int64)
+        """(vertex sources, their labels, face seeds, their squared corner distances, their
+        labels, unreferenced vertex sources), in the inner numbering: the core seeds the faces
+        around a vertex source itself; a face point seeds its face at its in-face distances to the
+        corners in the solver's metric (its edge lengths, not the embedding)."""
+        offsets = np.asarray(self._order.inner.connectivity.vertex_face_offsets)
+        label = np.arange(len(pts), dtype=np.int32)
+        v = pts.vertex[pts.is_vertex]
+        lonely = v[offsets[v + 1] == offsets[v]].astype(np.int64)
+        at_face = ~pts.is_vertex
+        faces = pts.face[at_face]
+        sq = corner_sq_distances(self._order.inner, self._lengths, faces, pts.bary[at_face]) if len(faces) \
+            else np.zeros((0, 3))
+        return v.astype(np.int32), label[pts.is_vertex], faces.astype(np.int32), sq, label[at_face], lonely
