@@ -52,6 +52,9 @@ VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* ed
     GEODESIA_REQUIRE(std::isfinite(edge_lengths[e]) && edge_lengths[e] >= 0, "edge " << e << " has length " << edge_lengths[e]);
     longest_edge = std::max(longest_edge, edge_lengths[e]);
   }
+  component_faces.assign(2 * static_cast<std::size_t>(m.n_components), -1);
+  for (index_t f = m.n_faces - 1; f >= 0; --f) component_faces[2 * m.face_component[f]] = f;
+  for (index_t f = 0; f < m.n_faces; ++f) component_faces[2 * m.face_component[f] + 1] = f;
   faces.resize(m.n_faces);
   for (index_t f = 0; f < m.n_faces; ++f) {
     Face& face = faces[f];
@@ -93,8 +96,6 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   const MeshConnectivity& m = vm.mesh;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
   const index_t nf = m.n_faces;
-  std::vector<FaceState> state;
-  assign_on_huge_pages(state, nf, FaceState{});  // 48 bytes a face: 2 MiB page faults, not 4 KiB
   // A radix heap, faces pushed again when they improve (stale entries skipped): keys rarely fall
   // below the last popped one (a label-correcting front; such a key comes out next) and pushes
   // are appends, not a 4-ary heap's sifts and position updates (the macaque: 8 % faster, the
@@ -133,10 +134,22 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
       seeds.push_back(s);
     }
   }
+  // States for the faces of the seeded components only (the front never leaves them): the span
+  // of their face ranges — one range each in the locality order, which groups the components
+  // (ogre's source component holds 42 % of its faces, each hemisphere of the macaque half).
+  index_t lo = nf, hi = -1;
   for (const VirtualSourceSeed& s : seeds) {
     GEODESIA_REQUIRE(s.face >= 0 && s.face < nf, "seed face " << s.face << " is out of range");
+    const index_t c = m.face_component[s.face];
+    lo = std::min(lo, vm.component_faces[2 * c]), hi = std::max(hi, vm.component_faces[2 * c + 1]);
+  }
+  if (hi < lo) lo = 0, hi = -1;
+  std::vector<FaceState> span;
+  assign_on_huge_pages(span, static_cast<std::size_t>(hi - lo + 1), FaceState{});  // 48 bytes a face
+  auto state = [&span, lo](index_t f) -> FaceState& { return span[f - lo]; };
+  for (const VirtualSourceSeed& s : seeds) {
     for (double q : s.sq_dist) GEODESIA_REQUIRE(std::isfinite(q) && q >= 0, "seed distance " << q << " is invalid");
-    FaceState& fs = state[s.face];
+    FaceState& fs = state(s.face);
     const double delta = centroid_distance(s.face, s.sq_dist);
     if (delta < fs.delta) {
       fs.sigma = 0;
@@ -159,10 +172,10 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
     if (const index_t* next = heap.likely_next()) {
       const char* rec = reinterpret_cast<const char*>(vm.faces.data() + *next);
       for (std::size_t b = 0; b < sizeof(VirtualSourceMesh::Face); b += 64) __builtin_prefetch(rec + b);
-      __builtin_prefetch(state.data() + *next);
+      __builtin_prefetch(&state(*next));
     }
 #endif
-    const FaceState from = state[f];
+    const FaceState from = state(f);
     if (key != from.delta) continue;  // improved since: a later entry holds it
     if (from.delta > stop) break;
     ++r.expansions;
@@ -180,7 +193,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
         const double cx = (l + px) / 3, cy = py / 3;
         // Any path from S to G's centroid is at least the straight one: when even that does not
         // improve G, skip the bend test and its roots (most relaxations end here).
-        const double slack = state[g].delta - from.sigma;
+        const double slack = state(g).delta - from.sigma;
         if (slack < kInf && slack * slack < ((cx - sx) * (cx - sx) + (cy + sy) * (cy + sy)) * (1 - 1e-12)) return;
         // Does the straight line from S stay visible through A–B, or bend at A or B?
         int bend = -1;  // -1 keep, 0 at A, 1 at B
@@ -201,7 +214,7 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           next.q[gb] = qb;
           next.q[gp] = (px - sx) * (px - sx) + (py + sy) * (py + sy);
           next.delta = from.sigma + std::sqrt((cx - sx) * (cx - sx) + (cy + sy) * (cy + sy));
-          if (!(next.delta < state[g].delta)) return;
+          if (!(next.delta < state(g).delta)) return;
           // G's other sides: is S strictly beyond the line A–P or B–P (away from G)?
           auto beyond = [&](double x0, double y0, double x1, double y1, double ox, double oy) {
             const double cs = (x1 - x0) * (-sy - y0) - (y1 - y0) * (sx - x0);  // S relative to the line
@@ -221,9 +234,9 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
           next.q[bend == 0 ? gb : ga] = l * l;
           next.q[gp] = (px - kx) * (px - kx) + py * py;
           next.delta = next.sigma + std::sqrt((cx - kx) * (cx - kx) + cy * cy);
-          if (!(next.delta < state[g].delta)) return;
+          if (!(next.delta < state(g).delta)) return;
         }
-        state[g] = next;
+        state(g) = next;
         heap.push(next.delta, g);  // a face may improve again after expansion
       };
       if (face.neighbor[i] >= 0) {
@@ -252,8 +265,8 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   if (cached.owns_lock()) vm.queue = std::move(heap);
   r.distance.assign(m.n_vertices, kInf);
   r.label.assign(m.n_vertices, -1);
-  for (index_t f = 0; f < nf; ++f) {
-    const FaceState& fs = state[f];
+  for (index_t f = lo; f <= hi; ++f) {
+    const FaceState& fs = state(f);
     if (!std::isfinite(fs.sigma)) continue;
     for (int i = 0; i < 3; ++i) {
       if (fs.q[i] < 0) continue;

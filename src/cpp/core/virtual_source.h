@@ -60,6 +60,7 @@ class VirtualSourceMesh {
   static Unfolded unfold(double l, double lap, double lbp);
   const MeshConnectivity& mesh;
   std::vector<Face> faces;
+  std::vector<index_t> component_faces;  // per component, its first and last face
   double longest_edge = 0;
   // The front's queue, kept between queries: regrowing its buckets' buffers each time cost 4 %
   // of a query on the small meshes. One query at a time takes it; a concurrent one makes its own.
