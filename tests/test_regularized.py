@@ -111,7 +111,7 @@ def test_fused_step_matches_the_sparse_operators(side):
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
 def test_step_after_fork_runs_without_the_parents_helper_thread():
     """The step's second thread lives in the process that started it: a forked child (which has
-    no such thread) runs both halves itself instead of waiting for it."""
+    no such thread) runs the whole pass itself instead of waiting for it."""
     import multiprocessing
 
     global _FORKED_SOLVER
@@ -119,7 +119,7 @@ def test_step_after_fork_runs_without_the_parents_helper_thread():
     d = _FORKED_SOLVER.distance(0)  # starts the helper thread in this process
     with multiprocessing.get_context("fork").Pool(1) as pool:  # the child inherits the solver
         child = pool.apply_async(_distance_in_forked_child, (0,)).get(timeout=60)
-    np.testing.assert_allclose(child, d, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(child, d, rtol=1e-8, atol=1e-8)  # one thread sums in another order
 
 
 _FORKED_SOLVER = None

@@ -48,7 +48,9 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
   std::lock_guard<std::mutex> lock(scratch_mutex_);
   double* div = scratch_.data();  // per half: Gᵀ A z, Gᵀ A y
   AdmmStepNorms half_norms[2];
+  bool split = false;  // whether the upper half ran on its own (else half 0 took every face)
   helper_.for_halves(nf, kParallelFaces, [&](std::int64_t begin, std::int64_t end, int half) {
+    if (half == 1) split = true;
     double* new_div_z = div + 2 * half * n;
     double* new_div_y = new_div_z + n;
     std::fill(new_div_z, new_div_z + 2 * n, 0.0);
@@ -93,9 +95,9 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
   norms.z = half_norms[0].z + half_norms[1].z;
   const double *dz0 = div, *dy0 = dz0 + n, *dz1 = dy0 + n, *dy1 = dz1 + n;
   for (std::int64_t i = 0; i < n; ++i) {
-    const double new_z = dz0[i] + dz1[i];
+    const double new_z = split ? dz0[i] + dz1[i] : dz0[i];
     const double change = new_z - div_z[i];
-    div_y[i] = dy0[i] + dy1[i];
+    div_y[i] = split ? dy0[i] + dy1[i] : dy0[i];
     norms.div_z_change += change * change * inv_vertex_weight_[i];
     norms.div_y += div_y[i] * div_y[i] * inv_vertex_weight_[i];
     div_z[i] = new_z;

@@ -49,9 +49,9 @@ void for_halves(std::int64_t n, std::int64_t min_parallel, Body&& body) {
 
 // The same split for a loop run many times over (an iterative solver's per-iteration pass): the
 // second thread is started once and woken per call (a wake-up costs about a third of starting a
-// thread here, ~20 against ~60 µs). One call at a time; a concurrent call, a process forked from
-// the one that started the thread (which has no such thread), or no thread to be had run both
-// halves on the caller.
+// thread here, ~20 against ~60 µs). As `for_halves`: body(0, n, 0) alone when the split does not
+// pay, and also for a concurrent call, in a process forked from the one that started the thread
+// (which has no such thread), or with no thread to be had.
 class HelperThread {
  public:
   HelperThread() = default;
@@ -69,13 +69,9 @@ class HelperThread {
   template <class Body>
   void for_halves(std::int64_t n, std::int64_t min_parallel, Body&& body) {
     const std::int64_t mid = n / 2;
-    auto both_here = [&] {
-      body(std::int64_t(0), mid, 0);
-      body(mid, n, 1);
-    };
     std::unique_lock<std::mutex> busy(busy_, std::try_to_lock);
     if (n < min_parallel || std::thread::hardware_concurrency() < 2 || !busy.owns_lock() || !started()) {
-      both_here();
+      body(std::int64_t(0), n, 0);
       return;
     }
     const std::function<void()> upper = [&] { body(mid, n, 1); };
