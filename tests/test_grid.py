@@ -195,6 +195,27 @@ def test_varying_metric_and_errors():
         gd.grid.distance([(1.0, 1.0)], (8, 8), metric=np.eye(2), cost=np.ones((8, 8)))
 
 
+def test_metric_field_validation_names_the_first_bad_node():
+    """The boundary check (one C++ pass): non-finite or asymmetric tensors anywhere are reported
+    before the first non-SPD node, which is named; 2D and 3D."""
+    n = 16
+    for d in (2, 3):
+        shape = (n,) * d
+        H = np.broadcast_to(np.eye(d), shape + (d, d)).copy()
+        flat = H.reshape(-1, d, d)
+        flat[37] = -np.eye(d)  # not positive definite
+        flat[41, 0, 0] = 0.0   # not positive definite either, later
+        with pytest.raises(gd.InputError, match="metric at node 37 is not positive definite"):
+            gd.grid.distance([(1.0,) * d], shape, metric=H)
+        flat[200, 0, d - 1] = 0.3  # asymmetric: found first, wherever it is
+        with pytest.raises(gd.InputError, match="finite and symmetric"):
+            gd.grid.distance([(1.0,) * d], shape, metric=H)
+        flat[200, 0, d - 1] = np.nan
+        with pytest.raises(gd.InputError, match="finite and symmetric"):
+            gd.grid.distance([(1.0,) * d], shape, metric=H)
+        assert gd.grid.marching.check_metric(np.eye(d), shape, "x").shape == (d, d)
+
+
 # ---------------------------------------------------------------------- 2D shapes
 def _arm(angle: float, n: int = 160) -> np.ndarray:
     """Two 60×14 bars joined at a disc: an articulated shape (bent by ``angle`` at the joint)."""

@@ -101,6 +101,18 @@ void bind_grid(nb::module_& m) {
       },
       nb::arg("shape"), nb::arg("spacing"), nb::arg("seeds"), nb::arg("labels"), nb::arg("metric"), nb::arg("mask"),
       nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"));
+  m.def("first_bad_tensor", [](Array<double, 1> H, int dim) {
+    if ((dim != 2 && dim != 3) || H.shape(0) % (dim * dim) != 0)
+      throw std::invalid_argument("H must hold whole 2×2 or 3×3 tensors");
+    const double* data = H.data();
+    const auto n = static_cast<std::int64_t>(H.shape(0) / (dim * dim));
+    geodesia::BadTensor bad;
+    {
+      nb::gil_scoped_release release;
+      bad = geodesia::first_bad_tensor(data, n, dim);
+    }
+    return std::make_tuple(bad.kind, bad.node);
+  }, nb::arg("H"), nb::arg("dim"), "(kind, node) of the first bad tensor: 1 non-finite or asymmetric, 2 not SPD, 0 none.");
   m.def("selling", [](Array<double, 2> D) {
     const std::size_t dim = D.shape(0);
     if ((dim != 2 && dim != 3) || D.shape(1) != dim) throw std::invalid_argument("D must be 2×2 or 3×3");

@@ -131,6 +131,50 @@ int selling_of(const double* D, double rho[6], int e[6][3]) {
 
 }  // namespace
 
+namespace {
+
+template <int dim>
+bool tensor_ok(const double* h) {  // finite, symmetric and SPD; no early exits (vectorisable)
+  constexpr int dd = dim * dim;
+  bool ok = true;
+  for (int a = 0; a < dd; ++a) ok &= std::isfinite(h[a]);
+  for (int a = 0; a < dim; ++a)
+    for (int b = a + 1; b < dim; ++b)
+      ok &= std::abs(h[dim * a + b] - h[dim * b + a]) <= 1e-12 * (std::abs(h[0]) + std::abs(h[dd - 1]));
+  if (dim == 2) return ok & (h[0] > 0) & (h[0] * h[3] - h[1] * h[2] > 0);
+  const double det = h[0] * (h[4] * h[8] - h[5] * h[7]) - h[1] * (h[3] * h[8] - h[5] * h[6]) +
+                     h[2] * (h[3] * h[7] - h[4] * h[6]);
+  return ok & (h[0] > 0) & (h[0] * h[4] - h[1] * h[3] > 0) & (det > 0);
+}
+
+template <int dim>
+BadTensor first_bad_tensor_of(const double* H, std::int64_t n) {
+  constexpr int dd = dim * dim;
+  bool all_ok = true;  // the common case in one branch-free pass; the ordered search only after
+  for (std::int64_t i = 0; i < n; ++i) all_ok &= tensor_ok<dim>(H + dd * i);
+  if (all_ok) return {0, -1};
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double* h = H + dd * i;
+    bool ok = true;
+    for (int a = 0; a < dd; ++a) ok = ok && std::isfinite(h[a]);
+    for (int a = 0; a < dim; ++a)
+      for (int b = a + 1; b < dim; ++b)
+        ok = ok && std::abs(h[dim * a + b] - h[dim * b + a]) <= 1e-12 * (std::abs(h[0]) + std::abs(h[dd - 1]));
+    if (!ok) return {1, i};
+  }
+  for (std::int64_t i = 0; i < n; ++i)
+    if (!is_spd<dim>(H + dd * i)) return {2, i};
+  return {0, -1};
+}
+
+}  // namespace
+
+BadTensor first_bad_tensor(const double* H, std::int64_t n, int dim) {
+  GEODESIA_REQUIRE(dim == 2 || dim == 3, "tensors are 2×2 or 3×3");
+  GEODESIA_REQUIRE(n >= 0, "invalid tensor count");
+  return dim == 2 ? first_bad_tensor_of<2>(H, n) : first_bad_tensor_of<3>(H, n);
+}
+
 int selling(int dim, const double* D, double rho[6], int e[6][3]) {
   GEODESIA_REQUIRE(dim == 2 || dim == 3, "Selling's decomposition is for 2×2 or 3×3 matrices");
   return dim == 2 ? selling_of<2>(D, rho, e) : selling_of<3>(D, rho, e);

@@ -50,4 +50,14 @@ GridStencils grid_stencils(const AnisotropicGridOptions& options);
 // terms (3 in 2D, 6 in 3D). Throws std::invalid_argument if D is not SPD.
 int selling(int dim, const double* D, double rho[6], int e[6][3]);
 
+// The first bad tensor of n row-major dim × dim tensors (dim 2 or 3), for the Python boundary's
+// error: {1, node} for a non-finite entry or an asymmetric pair (by the scale the stencils use),
+// found over all nodes before {2, node} for the first tensor that is not positive definite;
+// {0, -1} when all are SPD. (The per-node stencils check again.)
+struct BadTensor {
+  int kind;
+  std::int64_t node;
+};
+BadTensor first_bad_tensor(const double* H, std::int64_t n, int dim);
+
 }  // namespace geodesia

@@ -78,21 +78,13 @@ def check_metric(metric: Any, shape: tuple, where: str) -> np.ndarray:
     H = np.asarray(metric, dtype=np.float64)
     if H.shape not in ((d, d), tuple(shape) + (d, d)):
         raise InputError(f"{where}: metric must have shape {(d, d)} or {tuple(shape) + (d, d)}; got {H.shape}")
-    Hs = H.reshape(-1, d, d)
-    # The diagonal bounds every entry of an SPD tensor; the core checks with the same scale.
-    scale = np.abs(Hs[:, 0, 0]) + np.abs(Hs[:, d - 1, d - 1])
-    if not np.all(np.isfinite(Hs)) or np.any([np.abs(Hs[:, i, j] - Hs[:, j, i]) > 1e-12 * scale
-                                              for i in range(d) for j in range(i)]):
+    # One C++ pass (the strided numpy checks took 8 ms at 512², a twentieth of the march); the
+    # scale for symmetry is the diagonal's, as in the core, which checks again per node.
+    kind, node = _core.first_bad_tensor(np.ascontiguousarray(H.reshape(-1)), d)
+    if kind == 1:
         raise InputError(f"{where}: metric tensors must be finite and symmetric")
-    # Positive definite: every leading principal minor > 0 (Sylvester), by closed forms (fast).
-    a, b, e = Hs[:, 0, 0], Hs[:, 0, 1], Hs[:, 1, 1]
-    m2 = a * e - b * b
-    bad = ~(a > 0) | ~(m2 > 0)
-    if d == 3:
-        c, f, k = Hs[:, 0, 2], Hs[:, 1, 2], Hs[:, 2, 2]
-        bad |= ~(a * (e * k - f * f) - b * (b * k - f * c) + c * (b * f - e * c) > 0)
-    if bad.any():
-        raise InputError(f"{where}: metric at node {int(np.argmax(bad))} is not positive definite")
+    if kind == 2:
+        raise InputError(f"{where}: metric at node {node} is not positive definite")
     return H
 
 
