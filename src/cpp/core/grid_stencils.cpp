@@ -13,15 +13,32 @@ namespace {
 
 constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
 
+// The tensor checks, without early exits (the boundary's pass over a whole field vectorises).
+template <int dim>
+bool is_finite(const double* D) {
+  bool ok = true;
+  for (int i = 0; i < dim * dim; ++i) ok &= std::isfinite(D[i]);
+  return ok;
+}
+
+// Symmetric to 1e-12 of the diagonal's scale (which bounds every entry of an SPD tensor).
+template <int dim>
+bool is_symmetric(const double* D) {
+  bool ok = true;
+  for (int a = 0; a < dim; ++a)
+    for (int b = a + 1; b < dim; ++b)
+      ok &= std::abs(D[dim * a + b] - D[dim * b + a]) <= 1e-12 * (std::abs(D[0]) + std::abs(D[dim * dim - 1]));
+  return ok;
+}
+
+// Finite and positive definite: every leading principal minor > 0 (Sylvester).
 template <int dim>
 bool is_spd(const double* D) {
-  for (int i = 0; i < dim * dim; ++i)
-    if (!std::isfinite(D[i])) return false;
-  if (dim == 2) return D[0] > 0 && D[0] * D[3] - D[1] * D[2] > 0;
+  if (dim == 2) return is_finite<dim>(D) & (D[0] > 0) & (D[0] * D[3] - D[1] * D[2] > 0);
   const double m2 = D[0] * D[4] - D[1] * D[3];
   const double det = D[0] * (D[4] * D[8] - D[5] * D[7]) - D[1] * (D[3] * D[8] - D[5] * D[6]) +
                      D[2] * (D[3] * D[7] - D[4] * D[6]);
-  return D[0] > 0 && m2 > 0 && det > 0;
+  return is_finite<dim>(D) & (D[0] > 0) & (m2 > 0) & (det > 0);
 }
 
 // H⁻¹ of a symmetric dim × dim matrix (row-major), by cofactors.
@@ -134,34 +151,13 @@ int selling_of(const double* D, double rho[6], int e[6][3]) {
 namespace {
 
 template <int dim>
-bool tensor_ok(const double* h) {  // finite, symmetric and SPD; no early exits (vectorisable)
-  constexpr int dd = dim * dim;
-  bool ok = true;
-  for (int a = 0; a < dd; ++a) ok &= std::isfinite(h[a]);
-  for (int a = 0; a < dim; ++a)
-    for (int b = a + 1; b < dim; ++b)
-      ok &= std::abs(h[dim * a + b] - h[dim * b + a]) <= 1e-12 * (std::abs(h[0]) + std::abs(h[dd - 1]));
-  if (dim == 2) return ok & (h[0] > 0) & (h[0] * h[3] - h[1] * h[2] > 0);
-  const double det = h[0] * (h[4] * h[8] - h[5] * h[7]) - h[1] * (h[3] * h[8] - h[5] * h[6]) +
-                     h[2] * (h[3] * h[7] - h[4] * h[6]);
-  return ok & (h[0] > 0) & (h[0] * h[4] - h[1] * h[3] > 0) & (det > 0);
-}
-
-template <int dim>
 BadTensor first_bad_tensor_of(const double* H, std::int64_t n) {
   constexpr int dd = dim * dim;
   bool all_ok = true;  // the common case in one branch-free pass; the ordered search only after
-  for (std::int64_t i = 0; i < n; ++i) all_ok &= tensor_ok<dim>(H + dd * i);
+  for (std::int64_t i = 0; i < n; ++i) all_ok &= is_symmetric<dim>(H + dd * i) & is_spd<dim>(H + dd * i);
   if (all_ok) return {0, -1};
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double* h = H + dd * i;
-    bool ok = true;
-    for (int a = 0; a < dd; ++a) ok = ok && std::isfinite(h[a]);
-    for (int a = 0; a < dim; ++a)
-      for (int b = a + 1; b < dim; ++b)
-        ok = ok && std::abs(h[dim * a + b] - h[dim * b + a]) <= 1e-12 * (std::abs(h[0]) + std::abs(h[dd - 1]));
-    if (!ok) return {1, i};
-  }
+  for (std::int64_t i = 0; i < n; ++i)
+    if (!is_finite<dim>(H + dd * i) || !is_symmetric<dim>(H + dd * i)) return {1, i};
   for (std::int64_t i = 0; i < n; ++i)
     if (!is_spd<dim>(H + dd * i)) return {2, i};
   return {0, -1};
@@ -197,10 +193,7 @@ int decompose_node(const AnisotropicGridOptions& o, const double* scale, const s
                    int base[4][3], double* w, int (*e)[3], double* rho, std::int32_t* step, std::int8_t* offs) {
   constexpr int K = dim == 2 ? 3 : 6, dd = dim * dim;
   const double* H = o.metric + dd * i;
-  for (int a = 0; a < dim; ++a)
-    for (int b = a + 1; b < dim; ++b)
-      GEODESIA_REQUIRE(std::abs(H[dim * a + b] - H[dim * b + a]) <= 1e-12 * (std::abs(H[0]) + std::abs(H[dd - 1])),
-                       "metric at node " << i << " is not symmetric");
+  GEODESIA_REQUIRE(is_symmetric<dim>(H), "metric at node " << i << " is not symmetric");
   GEODESIA_REQUIRE(is_spd<dim>(H), "metric at node " << i << " is not positive definite");
   double D[9], f[4][4];
   invert<dim>(H, D);

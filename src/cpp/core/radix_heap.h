@@ -49,11 +49,9 @@ class RadixHeap {
   // Keys a few quanta apart then differ in low digits only, and an entry moves about
   // log16(spread / quantum) times instead of about 11 (keys within 1e-2 relative of each other);
   // keys within one quantum come out in no particular order.
-  explicit RadixHeap(double quantum = 0) : inverse_quantum_(KeepKeys && quantum > 0 ? 1 / quantum : 0) {
-    for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);
-  }
+  explicit RadixHeap(double quantum = 0) { reset(quantum); }
 
-  // Empties the heap for a new front, keeping its buckets' buffers.
+  // Empties the heap for a new front (with its own quantum), keeping its buckets' buffers.
   void reset(double quantum = 0) {
     for (auto& b : buckets_) b.clear();
     for (std::uint64_t& l : lowest_) l = ~std::uint64_t(0);

@@ -275,6 +275,10 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
       if (d < r.distance[v]) r.distance[v] = d, r.label[v] = fs.label;
     }
   }
+  // A vertex source with no face around it (an unreferenced vertex) is at 0 from itself only.
+  for (const VirtualSourceVertex& v : vertices)
+    if (m.vertex_face_offsets[v.vertex] == m.vertex_face_offsets[v.vertex + 1] && r.label[v.vertex] < 0)
+      r.distance[v.vertex] = 0, r.label[v.vertex] = v.label;
   for (index_t v = 0; v < m.n_vertices; ++v)
     if (r.distance[v] > options.max_distance) r.distance[v] = kInf, r.label[v] = -1;
   return r;

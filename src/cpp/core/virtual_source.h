@@ -69,7 +69,8 @@ class VirtualSourceMesh {
 };
 
 // Vertex sources seed each face around them (0 at the vertex, the squared sides from it at the
-// other corners); `seeds` are face seeds (face points). Both are taken in label order, merged.
+// other corners; one with no face is at 0 from itself only); `seeds` are face seeds (face
+// points). Both are taken in label order, merged.
 VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, const std::vector<VirtualSourceVertex>& vertices,
                                                const std::vector<VirtualSourceSeed>& seeds,
                                                const VirtualSourceOptions& options);

@@ -73,25 +73,18 @@ class VirtualSourceSolver:
     def _run(self, sources: Any, max_distance: Any, where: str):
         pts = self._order.points(as_points(self.mesh, sources, where))
         limit = check_max_distance(max_distance, where)
-        *seeds, lonely = self._seeds(pts)
-        dist, label, expansions = self._vm.run(*seeds, limit)
+        dist, label, expansions = self._vm.run(*self._seeds(pts), limit)
         self.last_expansions = int(expansions)
-        dist[lonely] = 0.0  # unreferenced vertex sources
-        label[lonely] = np.flatnonzero(pts.is_vertex)[np.isin(pts.vertex[pts.is_vertex], lonely)][:len(lonely)] \
-            if len(lonely) else label[lonely]
         return self._order.field(dist), self._order.field(label)
 
     def _seeds(self, pts):
         """(vertex sources, their labels, face seeds, their squared corner distances, their
-        labels, unreferenced vertex sources), in the inner numbering: the core seeds the faces
-        around a vertex source itself; a face point seeds its face at its in-face distances to the
-        corners in the solver's metric (its edge lengths, not the embedding)."""
-        offsets = np.asarray(self._order.inner.connectivity.vertex_face_offsets)
+        labels) in the inner numbering: the core seeds the faces around a vertex source itself; a
+        face point seeds its face at its in-face distances to the corners in the solver's metric
+        (its edge lengths, not the embedding)."""
         label = np.arange(len(pts), dtype=np.int32)
-        v = pts.vertex[pts.is_vertex]
-        lonely = v[offsets[v + 1] == offsets[v]].astype(np.int64)
         at_face = ~pts.is_vertex
         faces = pts.face[at_face]
         sq = corner_sq_distances(self._order.inner, self._lengths, faces, pts.bary[at_face]) if len(faces) \
             else np.zeros((0, 3))
-        return v.astype(np.int32), label[pts.is_vertex], faces.astype(np.int32), sq, label[at_face], lonely
+        return pts.vertex[pts.is_vertex].astype(np.int32), label[pts.is_vertex], faces.astype(np.int32), sq, label[at_face]
