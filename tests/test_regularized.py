@@ -75,8 +75,10 @@ def test_fused_step_matches_the_sparse_operators(side):
     z_ref, y_ref = z_ref.reshape(-1, 2)[o].reshape(-1), y_ref.reshape(-1, 2)[o].reshape(-1)
     Dz_old = solver._D @ z0
     Dz, Dy = Dz_old.copy(), np.zeros(m.n_vertices)
-    primal2, gradient2, z2, change2, dy2 = solver._step(u, rho, relax, z, y, Dz, Dy)
+    b_rhs, rhs = rng.random(m.n_vertices), np.full(m.n_vertices, np.nan)  # the next right-hand side, 0.3·(b − Dy + ρDz)
+    primal2, gradient2, z2, change2, dy2 = solver._step(u, rho, relax, z, y, Dz, Dy, b_rhs, 0.3, rhs)
     assert np.allclose(z, z_ref, atol=1e-13) and np.allclose(y, y_ref, atol=1e-13)
+    assert np.allclose(rhs, 0.3 * (b_rhs - Dy + rho * Dz), rtol=0, atol=1e-14)
     area, b = solver._area.reshape(-1, 2)[o].reshape(-1), solver._vertex_area
     gu = gu.reshape(-1, 2)[o].reshape(-1)
     unsorted = np.empty_like(o)
@@ -106,6 +108,12 @@ def test_fused_step_matches_the_sparse_operators(side):
         step(u, rho, relax, z, z, Dz, Dy)
     with pytest.raises(TypeError):  # a converted copy would take the in-place update, silently
         step(u, rho, relax, z.astype(np.float32), y, Dz, Dy)
+    with pytest.raises(ValueError, match="together"):
+        step(u, rho, relax, z, y, Dz, Dy, b_rhs)
+    with pytest.raises(ValueError, match="shape"):
+        step(u, rho, relax, z, y, Dz, Dy, b_rhs, 1.0, rhs[:-1].copy())
+    with pytest.raises(ValueError, match="own"):
+        step(u, rho, relax, z, y, Dz, Dy, b_rhs, 1.0, Dy)
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")

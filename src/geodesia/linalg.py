@@ -69,12 +69,14 @@ class Factor(_OwnSolves):
         self._solve = solve
         self._own_solves = own_solves
 
-    def solve(self, b: np.ndarray) -> np.ndarray:
+    def solve(self, b: np.ndarray, *, check_finite: bool = True) -> np.ndarray:
+        """A⁻¹b. ``check_finite=False`` skips the scan of the result for NaN/inf (an iterative
+        caller that checks its own final answer, once, instead of every solve)."""
         b = np.ascontiguousarray(b, dtype=np.float64)
         if b.shape[0] != self.n:
             raise InputError(f"Factor.solve: right-hand side has {b.shape[0]} rows, the matrix {self.n}")
         x = self._solve(b)
-        if not np.all(np.isfinite(x)):
+        if check_finite and not np.all(np.isfinite(x)):
             raise SolverError(f"{self.backend} solve produced non-finite values (is the matrix positive definite?)")
         return x
 

@@ -39,7 +39,9 @@ AdmmGradientStep::AdmmGradientStep(const std::int64_t* faces, std::int64_t n_fac
 }
 
 AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, double* z, double* y,
-                                     double* div_z, double* div_y) const {
+                                     double* div_z, double* div_y, const double* b, double rhs_scale,
+                                     double* rhs) const {
+  GEODESIA_REQUIRE((b == nullptr) == (rhs == nullptr) && std::isfinite(rhs_scale), "b and rhs come together");
   GEODESIA_REQUIRE(std::isfinite(rho) && rho > 0 && std::isfinite(relax), "rho must be > 0, relax finite");
   const std::int64_t nf = n_faces(), n = n_vertices();
   const double inv_rho = 1.0 / rho;
@@ -101,6 +103,7 @@ AdmmStepNorms AdmmGradientStep::step(const double* u, double rho, double relax, 
     norms.div_z_change += change * change * inv_vertex_weight_[i];
     norms.div_y += div_y[i] * div_y[i] * inv_vertex_weight_[i];
     div_z[i] = new_z;
+    if (rhs) rhs[i] = rhs_scale * (b[i] - div_y[i] + rho * new_z);
   }
   return norms;
 }

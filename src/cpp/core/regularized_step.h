@@ -27,10 +27,12 @@ class AdmmGradientStep {
 
   // Per face, with g = ∇u:  ĝ = relax·g + (1 − relax)·z_f,  z_f ← ĝ + y_f/ρ projected onto the
   // unit disc,  y_f ← y_f + ρ(ĝ − z_f).  z, y (2F,) are updated in place; div_z (n,) holds Gᵀ A z
-  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y. From 20,000
-  // faces the pass runs on two threads (halves of the faces; the helper is kept between calls).
+  // of the old z on entry and of the new one on return; div_y (n,) receives Gᵀ A y. With `rhs`,
+  // also the next u-step's right-hand side at this ρ, rhs = rhs_scale·(b − Gᵀ A y + ρ Gᵀ A z)
+  // (b: (n,)), in the same pass over the vertices. From 20,000 faces the pass runs on two
+  // threads (halves of the faces; the helper is kept between calls).
   AdmmStepNorms step(const double* u, double rho, double relax, double* z, double* y, double* div_z,
-                     double* div_y) const;
+                     double* div_y, const double* b = nullptr, double rhs_scale = 1, double* rhs = nullptr) const;
 
   std::int64_t n_faces() const { return static_cast<std::int64_t>(faces_.size()); }
   std::int64_t n_vertices() const { return static_cast<std::int64_t>(inv_vertex_weight_.size()); }

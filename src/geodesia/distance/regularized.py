@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import _core, operators
-from ..errors import GeodesiaWarning, InputError
+from ..errors import GeodesiaWarning, InputError, SolverError
 from ..linalg import factorize
 from ..mesh import TriangleMesh
 from ..points import as_points
@@ -216,16 +216,19 @@ class RegularizedSolver:
                 Kinv_E = factor.solve(E)
                 schur[id(factor)] = (Kinv_E, Kinv_E[pinned])
             Kinv_E, S = schur[id(factor)]
-            x = factor.solve(rhs)
+            x = factor.solve(rhs, check_finite=False)  # u is checked once, at the end
             if len(pinned) == 1:  # one pinned vertex (a vertex source): no LAPACK call per iteration
                 x -= Kinv_E[:, 0] * ((x[pinned[0]] - values[0]) / S[0, 0])
                 return x
             return x - Kinv_E @ np.linalg.solve(S, x[pinned] - values)
 
-        def solve(rhs: np.ndarray, rho: float) -> np.ndarray:
-            if self._W is None:  # Dirichlet: (α + ρ) L u = rhs
-                return solve_with(self._factor, rhs / (self.alpha + rho))
-            return solve_with(self._factor_for(rho), rhs)
+        # The u-step solves K u = scale·(b − D y + ρ D z): Dirichlet K = L with scale = 1/(α + ρ)
+        # (one factorisation for every ρ), else K = αW + ρL (a factorisation per ρ).
+        def scale(rho: float) -> float:
+            return 1.0 / (self.alpha + rho) if self._W is None else 1.0
+
+        def solve(scaled_rhs: np.ndarray, rho: float) -> np.ndarray:
+            return solve_with(self._factor if self._W is None else self._factor_for(rho), scaled_rhs)
 
         rho = np.sqrt(self._total_area)  # the paper's scaling of the penalty
         relax, mu, tau = 1.7, 10.0, 2.0
@@ -237,11 +240,14 @@ class RegularizedSolver:
         b = self._vertex_area  # ∫u as A_Vᵀu
         abs_pri = self.abs_tol * np.sqrt(self._total_area)
         abs_dual = self.abs_tol * np.sqrt(n)
+        rhs = scale(rho) * (b - Dy + rho * Dz)
         for it in range(1, self.max_iterations + 1):
-            u = np.ascontiguousarray(solve(b - Dy + rho * Dz, rho))
+            u = np.ascontiguousarray(solve(rhs, rho))
             # z ← P(ĝ + y/ρ), y ← y + ρ(ĝ − z) with ĝ = relax·∇u + (1 − relax)·z, fused in C++;
-            # the residuals come back as squared norms in the problem's area weights.
-            primal2, gradient2, z2, change2, dy2 = self._step(u, rho, relax, z, y, Dz, Dy)
+            # the residuals come back as squared norms in the problem's area weights, and the
+            # next right-hand side at this ρ is written into rhs (the numpy expression per
+            # iteration was 4 % of one on spot).
+            primal2, gradient2, z2, change2, dy2 = self._step(u, rho, relax, z, y, Dz, Dy, b, scale(rho), rhs)
             r, s = np.sqrt(primal2), rho * np.sqrt(change2)
             eps_pri = abs_pri + self.rel_tol * np.sqrt(max(gradient2, z2))
             eps_dual = abs_dual + self.rel_tol * np.sqrt(dy2)
@@ -250,11 +256,16 @@ class RegularizedSolver:
             # Balance the residuals relative to their tolerances (Wohlberg 2017), not in absolute
             # terms: the two live in different units, and balancing them raw left ρ stuck with
             # the primal residual 100× over its tolerance (armadillo: 407 iterations, now 44).
-            rho = _balanced(rho, r / eps_pri, s / eps_dual, mu, tau)
+            new_rho = _balanced(rho, r / eps_pri, s / eps_dual, mu, tau)
+            if new_rho != rho:
+                rho = new_rho
+                rhs = scale(rho) * (b - Dy + rho * Dz)
         else:
             warnings.warn(f"RegularizedSolver: ADMM stopped at max_iterations={self.max_iterations} before "
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
         self.last_iterations = it
+        if not np.all(np.isfinite(u)):
+            raise SolverError(f"RegularizedSolver: the {self.backend} solves produced non-finite values")
         return u
 
     def all_pairs(self, *, max_iterations: int = 3000, tol: float = 1e-3, rho: float = 3.0,
