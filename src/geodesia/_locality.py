@@ -114,7 +114,13 @@ class LocalOrder:
 
     def field(self, values: np.ndarray) -> np.ndarray:
         """A per-vertex array of the inner mesh (along its first axis) in user order."""
-        return values if self.identity else values[self.vertex_inner]
+        return values if self.identity else np.take(values, self._gather, axis=0)
+
+    @cached_property
+    def _gather(self) -> np.ndarray:
+        # `field`'s index as intp: numpy converts an int32 index on every call (ogre: 240 µs a
+        # field with `values[vertex_inner]`, 105 µs with this).
+        return self.vertex_inner.astype(np.intp)
 
     def rows(self, values: np.ndarray) -> np.ndarray:
         """Per-vertex data of the user's mesh (along the last axis) in inner order."""

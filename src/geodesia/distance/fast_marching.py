@@ -83,6 +83,7 @@ class FastMarchingSolver:
     def propagate(self, sources: Any, *, max_distance: float | None = None, targets: Any = None) -> PropagationResult:
         """Distances and nearest-source labels (``predecessor`` is -1: fast marching keeps no tree)."""
         dist, label = self._run(sources, max_distance, targets, "FastMarchingSolver.propagate")
+        dist, label = self._order.field(dist), self._order.field(label)
         result = PropagationResult(dist, label.astype(np.int64), np.full(len(dist), -1, dtype=np.int64))
         for a in (result.distance, result.nearest_source, result.predecessor):
             a.flags.writeable = False
@@ -94,7 +95,7 @@ class FastMarchingSolver:
         With ``targets`` the front stops once they are all accepted (others may be inf); with
         ``max_distance``, vertices beyond it are inf.
         """
-        return self._run(sources, max_distance, targets, "FastMarchingSolver.distance")[0]
+        return self._order.field(self._run(sources, max_distance, targets, "FastMarchingSolver.distance")[0])
 
     def distance_between(self, source: Any, target: Any, *, heuristic: Any = None) -> float:
         """Fast-marching distance from ``source`` to one ``target``, stopping once it is reached.
@@ -107,11 +108,11 @@ class FastMarchingSolver:
         lend their tentative values, an upper bound, which halved that error).
         """
         where = "FastMarchingSolver.distance_between"
-        dist = self._run(source, None, target, where, heuristic)[0]
+        dist = self._order.field(self._run(source, None, target, where, heuristic)[0])
         return _value_at(self.mesh, self._user_lengths, dist, target, where)
 
     def _run(self, sources: Any, max_distance: Any, targets: Any, where: str, heuristic: Any = None):
         args = front_args(self.mesh, self._order, self._lengths, sources, max_distance, targets, heuristic, where)
         dist, label, visited = self._fm.run(*args, circular=self.update == "circular")
         self.last_visited = int(visited)
-        return self._order.field(dist), self._order.field(label)
+        return dist, label  # in the inner numbering: callers map what they return

@@ -61,6 +61,7 @@ class VirtualSourceSolver:
     def propagate(self, sources: Any, *, max_distance: float | None = None) -> PropagationResult:
         """Distances and nearest-source labels (``predecessor`` is -1: no tree is kept)."""
         dist, label = self._run(sources, max_distance, "VirtualSourceSolver.propagate")
+        dist, label = self._order.field(dist), self._order.field(label)
         result = PropagationResult(dist, label.astype(np.int64), np.full(len(dist), -1, dtype=np.int64))
         for a in (result.distance, result.nearest_source, result.predecessor):
             a.flags.writeable = False
@@ -68,14 +69,14 @@ class VirtualSourceSolver:
 
     def distance(self, sources: Any, *, max_distance: float | None = None) -> np.ndarray:
         """(n_vertices,) distance to the nearest source; inf where unreachable or beyond max_distance."""
-        return self._run(sources, max_distance, "VirtualSourceSolver.distance")[0]
+        return self._order.field(self._run(sources, max_distance, "VirtualSourceSolver.distance")[0])
 
     def _run(self, sources: Any, max_distance: Any, where: str):
         pts = self._order.points(as_points(self.mesh, sources, where))
         limit = check_max_distance(max_distance, where)
         dist, label, expansions = self._vm.run(*self._seeds(pts), limit)
         self.last_expansions = int(expansions)
-        return self._order.field(dist), self._order.field(label)
+        return dist, label  # in the inner numbering: callers map what they return
 
     def _seeds(self, pts):
         """(vertex sources, their labels, face seeds, their squared corner distances, their
