@@ -263,3 +263,24 @@ def test_all_pairs_adaptive_penalties_recover_from_a_poor_start():
     fixed = gd.RegularizedSolver(m, alpha=0.01)
     with pytest.warns(gd.GeodesiaWarning, match="max_iterations"):
         fixed.all_pairs(rho=0.3, max_iterations=2500, adaptive=False)
+
+
+def test_non_finite_solve_raises_at_once():
+    """The ADMM loop skips the per-solve NaN scan; a bad solve is still caught on its first
+    iteration (through the step's norms), not after max_iterations."""
+    m = gd.examples.icosphere(2)
+    solver = gd.RegularizedSolver(m, alpha=0.01, warm_start=False, max_iterations=2000)
+    calls = []
+    good = solver._factor._solve
+
+    def bad(b):  # the loop's solves (one right-hand side); the Schur pieces' stay good
+        x = good(b)
+        if b.ndim == 1:
+            calls.append(1)
+            x[3] = np.nan
+        return x
+
+    solver._factor._solve = bad
+    with pytest.raises(gd.SolverError, match="RegularizedSolver: the .* solves produced non-finite"):
+        solver.distance(0)
+    assert len(calls) == 1  # the first iteration's

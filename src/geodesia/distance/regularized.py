@@ -248,6 +248,8 @@ class RegularizedSolver:
             # next right-hand side at this ρ is written into rhs (the numpy expression per
             # iteration was 4 % of one on spot).
             primal2, gradient2, z2, change2, dy2 = self._step(u, rho, relax, z, y, Dz, Dy, b, scale(rho), rhs)
+            if not np.isfinite(gradient2):  # a non-finite u reaches every norm: stop at once
+                raise SolverError(f"RegularizedSolver: the {self.backend} solves produced non-finite values")
             r, s = np.sqrt(primal2), rho * np.sqrt(change2)
             eps_pri = abs_pri + self.rel_tol * np.sqrt(max(gradient2, z2))
             eps_dual = abs_dual + self.rel_tol * np.sqrt(dy2)
@@ -264,8 +266,6 @@ class RegularizedSolver:
             warnings.warn(f"RegularizedSolver: ADMM stopped at max_iterations={self.max_iterations} before "
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
         self.last_iterations = it
-        if not np.all(np.isfinite(u)):
-            raise SolverError(f"RegularizedSolver: the {self.backend} solves produced non-finite values")
         return u
 
     def all_pairs(self, *, max_iterations: int = 3000, tol: float = 1e-3, rho: float = 3.0,
