@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse
 import scipy.sparse.linalg as sla
 
 import geodesia as gd
@@ -129,3 +130,19 @@ def test_core_intrinsic_rejects_bad_input():
         _core.intrinsic_delaunay(m.connectivity, np.full(m.n_edges, np.nan), False, 0.0, 1e-6, 10)
     with pytest.raises(ValueError, match="non-manifold"):
         _core.intrinsic_delaunay(fin().connectivity, np.asarray(fin().edge_lengths), False, 0.0, 1e-6, 10)
+
+
+def test_scaled_plus_diagonal_shares_the_laplacian_pattern():
+    """scale·L + diag(d) equals scipy's sum; from one cotan Laplacian the results share L's
+    sparsity pattern (one ordering for both heat-method matrices); without a stored diagonal entry
+    it falls back to scipy's sum."""
+    m = gd.examples.plane_grid(7, 6, jitter=0.3, seed=1)
+    tri = ops.mesh_arrays(m)
+    L = ops.cotan_laplacian(tri.faces, tri.lengths, m.n_vertices)
+    d = np.random.default_rng(0).random(m.n_vertices)
+    a, b = ops.scaled_plus_diagonal(L, 0.3, d), ops.scaled_plus_diagonal(L, 1.0, 2 * d)
+    assert a.format == "csc" and abs(a - (0.3 * L + scipy.sparse.diags(d))).max() < 1e-15
+    assert abs(b - (L + scipy.sparse.diags(2 * d))).max() < 1e-15
+    assert np.array_equal(a.indices, b.indices) and np.array_equal(a.indptr, b.indptr)
+    holed = scipy.sparse.csr_matrix(np.array([[0.0, 1.0], [1.0, 2.0]]))  # no stored (0, 0) entry
+    assert np.allclose(ops.scaled_plus_diagonal(holed, 2.0, [1.0, 1.0]).toarray(), [[1, 2], [2, 5]])

@@ -157,12 +157,24 @@ def _strictly_diagonally_dominant(a: sp.spmatrix) -> bool:
     return bool(np.all(d > off))
 
 
-def _to_cvxopt(a: sp.spmatrix):
+def _to_cvxopt(a: sp.spmatrix, lower_pattern=None):
+    """CVXOPT's matrix of the lower triangle of ``a``; ``lower_pattern``: `_lower_pattern(a)` when
+    already built for a matrix of the same sparsity pattern (the heat and Poisson matrices)."""
     import cvxopt
 
-    coo = sp.tril(a).tocoo()
-    return cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(coo.data)), cvxopt.matrix(coo.row.astype(np.int64)),
-                           cvxopt.matrix(coo.col.astype(np.int64)), a.shape)
+    a = sp.csc_matrix(a)
+    keep, rows, cols = lower_pattern or _lower_pattern(a)
+    return cvxopt.spmatrix(cvxopt.matrix(np.ascontiguousarray(a.data[keep])), rows, cols, a.shape)
+
+
+def _lower_pattern(a: sp.csc_matrix):
+    """(mask of the lower-triangle entries of the CSC ``a``, their rows and columns as CVXOPT index
+    matrices): read off the CSC arrays, without `sp.tril`'s copy and COO conversion."""
+    import cvxopt
+
+    cols = np.repeat(np.arange(a.shape[1], dtype=np.int64), np.diff(a.indptr))
+    keep = a.indices >= cols
+    return keep, cvxopt.matrix(a.indices[keep].astype(np.int64)), cvxopt.matrix(cols[keep])
 
 
 def _cvxopt_simplicial(a: sp.spmatrix, n: int) -> bool:
@@ -203,15 +215,18 @@ def _cvxopt_many(mats: list) -> list[Factor]:
     theirs, and the ordering is most of CHOLMOD's symbolic analysis (macaque: 130 of 180 ms)."""
     from cvxopt import amd
 
-    orders: list = []  # (matrix, its fill-reducing order)
+    orders: list = []  # (matrix, its lower-triangle pattern, its fill-reducing order)
     factors = []
     for a in mats:
         n = a.shape[0]
-        A = _to_cvxopt(a)
-        order = next((o for b, o in orders if _same_pattern(a, b)), None)
-        if order is None:
+        seen = next(((pattern, o) for b, pattern, o in orders if _same_pattern(a, b)), None)
+        if seen is None:
+            pattern = _lower_pattern(a)
+            A = _to_cvxopt(a, pattern)
             order = np.asarray(amd.order(A)).ravel()
-            orders.append((a, order))
+            orders.append((a, pattern, order))
+        else:
+            A, order = _to_cvxopt(a, seen[0]), seen[1]
         simplicial = _cvxopt_simplicial(a, n)
         factors.append(_cvxopt_solver(_cvxopt_factor(A, simplicial, order, exact_order=False), n, simplicial))
     return factors

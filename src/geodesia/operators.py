@@ -24,7 +24,8 @@ from .mesh import TriangleMesh
 
 __all__ = [
     "Triangulation", "mesh_arrays", "intrinsic_triangulation", "face_areas", "cotangents",
-    "cotan_laplacian", "mass_matrix", "hat_gradients", "gradient", "divergence", "laplacian", "face_layout",
+    "cotan_laplacian", "mass_matrix", "scaled_plus_diagonal", "hat_gradients", "gradient", "divergence", "laplacian",
+    "face_layout",
 ]
 
 
@@ -124,6 +125,24 @@ def cotan_laplacian(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, wei
     half = sp.csr_matrix((-w, (np.minimum(a, b), np.maximum(a, b))), shape=(n, n))
     off = half + half.T
     return (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
+
+
+def scaled_plus_diagonal(L: sp.spmatrix, scale: float, diagonal: np.ndarray) -> sp.csc_matrix:
+    """``scale·L + diag(diagonal)`` as CSC for a symmetric ``L``, e.g. the heat matrix M + tL.
+
+    When ``L`` stores every diagonal entry (the cotan Laplacian does) the result takes L's index
+    arrays, read as CSC (L is symmetric): two vector operations instead of scipy's sum and
+    conversion, and matrices made from one L have the same sparsity pattern (a factorisation
+    backend then orders it once)."""
+    L = sp.csr_matrix(L)
+    diagonal = np.asarray(diagonal, dtype=np.float64)
+    rows = np.repeat(np.arange(L.shape[0]), np.diff(L.indptr))
+    at = np.flatnonzero(L.indices == rows)
+    if len(at) != L.shape[0] or not L.has_canonical_format:
+        return (scale * L + sp.diags(diagonal)).tocsc()
+    data = scale * L.data
+    data[at] += diagonal
+    return sp.csc_matrix((data, L.indices, L.indptr), shape=L.shape)
 
 
 def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: str = "lumped",

@@ -117,7 +117,8 @@ class HeatSolver:
         self._faces = np.ascontiguousarray(faces, dtype=np.int64)
         self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
         self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
-        heat = (M + self.t * L).tocsc()
+        mass = M.diagonal()
+        heat = operators.scaled_plus_diagonal(L, self.t, mass)  # M + tL
         on_boundary = np.asarray(mesh.is_boundary_vertex)[self._active]
         self.boundary = boundary if on_boundary.any() else "neumann"
         self._interior = np.flatnonzero(~on_boundary)
@@ -127,8 +128,8 @@ class HeatSolver:
             self.boundary = "neumann"
         # The Neumann Poisson problem fixes φ up to a constant per component: a tiny mass shift
         # makes it definite without moving the solution measurably (the constant is removed later).
-        scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
-        poisson = (L + 1e-10 * scale * M).tocsc()
+        scale = L.diagonal().mean() / max(mass.mean(), 1e-300)
+        poisson = operators.scaled_plus_diagonal(L, 1.0, 1e-10 * scale * mass)  # same pattern as heat
         if backend == "auto":  # CVXOPT first: fastest set-up, and batches run on our own solves
             backend = available_backends(FACTOR_FIRST)[0]
         if self.boundary == "neumann":
