@@ -70,8 +70,8 @@ class Factor(_OwnSolves):
         self._own_solves = own_solves
 
     def solve(self, b: np.ndarray, *, check_finite: bool = True) -> np.ndarray:
-        """A⁻¹b. ``check_finite=False`` skips the scan of the result for NaN/inf (an iterative
-        caller that checks its own final answer, once, instead of every solve)."""
+        """A⁻¹b. ``check_finite=False`` skips the scan of the result for NaN/inf (for an iterative
+        caller with a cheaper test of its own iterates)."""
         b = np.ascontiguousarray(b, dtype=np.float64)
         if b.shape[0] != self.n:
             raise InputError(f"Factor.solve: right-hand side has {b.shape[0]} rows, the matrix {self.n}")

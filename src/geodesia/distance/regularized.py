@@ -216,7 +216,7 @@ class RegularizedSolver:
                 Kinv_E = factor.solve(E)
                 schur[id(factor)] = (Kinv_E, Kinv_E[pinned])
             Kinv_E, S = schur[id(factor)]
-            x = factor.solve(rhs, check_finite=False)  # u is checked once, at the end
+            x = factor.solve(rhs, check_finite=False)  # the step's norms catch a non-finite u
             if len(pinned) == 1:  # one pinned vertex (a vertex source): no LAPACK call per iteration
                 x -= Kinv_E[:, 0] * ((x[pinned[0]] - values[0]) / S[0, 0])
                 return x
