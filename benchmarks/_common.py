@@ -37,6 +37,18 @@ def timed_pair(ours: Callable[[], object], theirs: Callable[[], object], repeat:
     return statistics.median(a), statistics.median(b), ra, rb
 
 
+def timed_round_robin(fns: list[Callable[[], object]], repeat: int = 7) -> list[float]:
+    """Median seconds of each function, run in turn ``repeat`` times (a ratio of two of them
+    then sees the machine in the same state: this machine's speed drifts 2x within minutes)."""
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, t in zip(fns, times):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times]
+
+
 def clock(fn: Callable[[], object]) -> tuple[float, object]:
     """(seconds, result) of one call."""
     t0 = time.perf_counter()

@@ -14,7 +14,7 @@ import numpy as np
 
 import geodesia as gd
 from geodesia.distance.regularized import _project
-from _common import default_source, load_quietly, machine, mesh_paths, timed
+from _common import default_source, load_quietly, machine, mesh_paths, timed, timed_round_robin
 
 
 def bench(name, mesh, alphas):
@@ -26,17 +26,21 @@ def bench(name, mesh, alphas):
     ok = np.isfinite(exact)
     err = lambda d: float(np.mean(np.abs(d[ok] - exact[ok])) / exact[ok].max())  # noqa: E731
     parts = [f"{name:20s} {mesh.n_faces:7d} F  heat solve {t_heat * 1e3:.1f} ms err {err(dh):.2%}"]
-    # The per-iteration yardstick: one back-substitution plus the unit-disc projection.
-    solver = gd.RegularizedSolver(mesh)
-    rhs, grads = np.random.default_rng(0).random(solver._G.shape[1]), solver._G @ dh[solver._active]
-    t_step = timed(lambda: solver._factor.solve(rhs), 15)[0] + timed(lambda: _project(grads), 15)[0]
+    # The per-iteration yardstick: one back-substitution plus the unit-disc projection,
+    # timed in turn with each query and its warm start (timed apart, the ratio moved 2x between
+    # runs with the machine's speed).
+    yard = gd.RegularizedSolver(mesh)
+    rhs, grads = np.random.default_rng(0).random(yard._G.shape[1]), yard._G @ dh[yard._active]
     for a in alphas:
         solver = gd.RegularizedSolver(mesh, alpha=a * mesh.diagonal)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gd.GeodesiaWarning)
             d = solver.distance(src)  # also builds the warm start's heat solver
-            t = timed(lambda: solver.distance(src), 5)[0]
-        per_it = (t - t_heat) / solver.last_iterations
+            t, t_warm, t_solve, t_proj = timed_round_robin(
+                [lambda: solver.distance(src), lambda: solver._heat_start(src), lambda: yard._factor.solve(rhs),
+                 lambda: _project(grads)], 7)
+        t_step = t_solve + t_proj
+        per_it = (t - t_warm) / solver.last_iterations
         parts.append(f"α={a:g}·diag: {solver.last_iterations} it, {t / t_heat:.0f}× heat, "
                      f"{per_it / t_step:.2f}× (solve+proj)/it, err {err(d):.2%}")
     print("  ".join(parts))
