@@ -372,6 +372,12 @@ def test_virtual_source_multi_source_face_points_and_max_distance():
     np.testing.assert_array_equal(capped[full <= 0.4], full[full <= 0.4])
     assert np.all(np.isinf(capped[full > 0.4]))
     assert solver.last_expansions >= m.n_faces // 10
+    # Jittered (faces improved after their expansion): a stopped front's corners come from the
+    # faces it reached, a full sweep's from each expansion; the same values within the cap.
+    jittered = gd.VirtualSourceSolver(gd.examples.plane_grid(25, 25, jitter=0.4, seed=3))
+    full = jittered.distance(300)
+    capped = jittered.distance(300, max_distance=0.3)
+    np.testing.assert_array_equal(capped[full <= 0.3], full[full <= 0.3])
 
 
 def test_virtual_source_queries_do_not_leak_into_each_other():

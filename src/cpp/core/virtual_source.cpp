@@ -164,6 +164,17 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   // whose centroid is up to one edge length farther.
   const double stop = options.max_distance + vm.longest_edge;
   VirtualSourceResult r;
+  r.distance.assign(m.n_vertices, kInf);
+  r.label.assign(m.n_vertices, -1);
+  bool stopped = false;  // by max_distance: faces reached but not expanded remain
+  auto offer_corners = [&](const FaceState& fs, const VirtualSourceMesh::Face& face) {
+    for (int i = 0; i < 3; ++i) {
+      if (fs.q[i] < 0) continue;
+      const index_t v = face.vertex[i];
+      const double d = fs.sigma + std::sqrt(fs.q[i]);
+      if (d < r.distance[v]) r.distance[v] = d, r.label[v] = fs.label;
+    }
+  };
   while (!heap.empty()) {
     const auto [key, f] = heap.pop();
 #if defined(__GNUC__)
@@ -177,9 +188,18 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
 #endif
     const FaceState from = state(f);
     if (key != from.delta) continue;  // improved since: a later entry holds it
-    if (from.delta > stop) break;
+    if (from.delta > stop) {
+      stopped = true;
+      break;
+    }
     ++r.expansions;
     const VirtualSourceMesh::Face& face = vm.faces[f];
+    // The corners' distances now, while the state is at hand: a full sweep expands every face
+    // in its final state (an improved face is queued again), so no pass over all the faces'
+    // states is left to do (6-8 % on ogre). A face expanded twice offers both states' corner
+    // values, a valid path each: a few vertices come out lower than the final state alone gave
+    // (22 of ogre's 26k, by ≤ 7e-4 of the largest distance, the mean error unchanged).
+    offer_corners(from, face);
     for (int i = 0; i < 3; ++i) {  // across side i: A = corner i, B = corner i + 1
       const double l = face.side[i];
       const double qa = from.q[i], qb = from.q[(i + 1) % 3];
@@ -263,18 +283,8 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   }
 
   if (cached.owns_lock()) vm.queue = std::move(heap);
-  r.distance.assign(m.n_vertices, kInf);
-  r.label.assign(m.n_vertices, -1);
-  for (index_t f = lo; f <= hi; ++f) {
-    const FaceState& fs = state(f);
-    if (!std::isfinite(fs.sigma)) continue;
-    for (int i = 0; i < 3; ++i) {
-      if (fs.q[i] < 0) continue;
-      const index_t v = vm.faces[f].vertex[i];
-      const double d = fs.sigma + std::sqrt(fs.q[i]);
-      if (d < r.distance[v]) r.distance[v] = d, r.label[v] = fs.label;
-    }
-  }
+  for (index_t f = lo; f <= hi && stopped; ++f)  // what a stopped front reached but did not expand
+    if (std::isfinite(state(f).sigma)) offer_corners(state(f), vm.faces[f]);
   // A vertex source with no face around it (an unreferenced vertex) is at 0 from itself only.
   for (const VirtualSourceVertex& v : vertices)
     if (m.vertex_face_offsets[v.vertex] == m.vertex_face_offsets[v.vertex + 1] && r.label[v.vertex] < 0)
