@@ -171,6 +171,23 @@ def test_shared_meshes_converge_within_200_iterations(name):
         assert d[0] == 0 and np.all(np.isfinite(d)) and np.all(d >= 0)
 
 
+def test_more_accurate_than_heat_on_a_real_mesh_and_where_not():
+    """At α = 0.01·diag the regularised distance is closer to exact than the heat method's on
+    fertility (0.89 % against 1.24 % of the largest distance); on the smooth analytic meshes it is
+    not: there its α → 0 limit, the largest piecewise-linear u with |∇u| ≤ 1 per face, sits below
+    the exact distance by an O(h) floor about twice the heat method's error (measured, kept as a
+    bound so that a change of either shows)."""
+    m = gd.load(shared_mesh_path("fertility.off"))
+    exact = gd.ExactSolver(m).distance(0)
+    err = lambda d: np.abs(d - exact).mean() / exact.max()  # noqa: E731
+    assert err(gd.RegularizedSolver(m, alpha=0.01 * m.diagonal).distance(0)) < 0.85 * err(gd.HeatSolver(m).distance(0))
+    ico = gd.examples.icosphere(4)
+    exact = gd.ExactSolver(ico).distance(0)
+    regularized = err(gd.RegularizedSolver(ico, alpha=0.003 * ico.diagonal, rel_tol=1e-3).distance(0))
+    heat = err(gd.HeatSolver(ico).distance(0))
+    assert heat < regularized < 3 * heat  # measured 0.39 % and 0.90 %
+
+
 def test_components_without_source_and_options():
     d = gd.RegularizedSolver(two_components()).distance(0)
     assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))
