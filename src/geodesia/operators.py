@@ -145,6 +145,12 @@ def scaled_plus_diagonal(L: sp.spmatrix, scale: float, diagonal: np.ndarray) -> 
     return sp.csc_matrix((data, L.indices, L.indptr), shape=L.shape)
 
 
+def _definite_shift(L: sp.spmatrix, mass: np.ndarray) -> float:
+    """ε for L + ε·diag(mass): positive definite (L's kernel holds the constants) without moving
+    a solution measurably — 1e-10 of the ratio of L's mean diagonal to the mean mass."""
+    return 1e-10 * float(L.diagonal().mean()) / max(float(np.mean(mass)), 1e-300)
+
+
 def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: str = "lumped",
                 weight: float = 1.0) -> sp.csr_matrix:
     """(n, n) mass matrix: ``"lumped"`` (diagonal, a third of each incident area) or ``"consistent"``

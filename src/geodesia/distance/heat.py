@@ -128,8 +128,7 @@ class HeatSolver:
             self.boundary = "neumann"
         # The Neumann Poisson problem fixes φ up to a constant per component: a tiny mass shift
         # makes it definite without moving the solution measurably (the constant is removed later).
-        scale = L.diagonal().mean() / max(mass.mean(), 1e-300)
-        poisson = operators.scaled_plus_diagonal(L, 1.0, 1e-10 * scale * mass)  # same pattern as heat
+        poisson = operators.scaled_plus_diagonal(L, 1.0, operators._definite_shift(L, mass) * mass)  # heat's pattern
         if backend == "auto":  # CVXOPT first: fastest set-up, and batches run on our own solves
             backend = available_backends(FACTOR_FIRST)[0]
         if self.boundary == "neumann":

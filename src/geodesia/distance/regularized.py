@@ -103,9 +103,9 @@ class RegularizedSolver:
                                             np.ascontiguousarray(operators.hat_gradients(tri.lengths)[o]),
                                             np.ascontiguousarray(face_weight[o]),
                                             np.maximum(self._vertex_area, 1e-300))
-        scale = L.diagonal().mean() / max(M.diagonal().mean(), 1e-300)
-        self._eps_M = 1e-10 * scale * M
-        self._factor = factorize((L + self._eps_M).tocsc(), backend)
+        shift = operators._definite_shift(L, self._vertex_area)
+        self._eps_M = shift * M
+        self._factor = factorize(operators.scaled_plus_diagonal(L, 1.0, shift * self._vertex_area), backend)
         self.backend = self._factor.backend
         self.regularizer, self._backend_name = regularizer, backend
         self._L = L
@@ -240,7 +240,10 @@ class RegularizedSolver:
         b = self._vertex_area  # ∫u as A_Vᵀu
         abs_pri = self.abs_tol * np.sqrt(self._total_area)
         abs_dual = self.abs_tol * np.sqrt(n)
-        rhs = scale(rho) * (b - Dy + rho * Dz)
+        def rhs_at(rho: float) -> np.ndarray:  # the u-step's right-hand side (the pass writes it at a kept ρ)
+            return scale(rho) * (b - Dy + rho * Dz)
+
+        rhs = rhs_at(rho)
         for it in range(1, self.max_iterations + 1):
             u = np.ascontiguousarray(solve(rhs, rho))
             # z ← P(ĝ + y/ρ), y ← y + ρ(ĝ − z) with ĝ = relax·∇u + (1 − relax)·z, fused in C++;
@@ -261,7 +264,7 @@ class RegularizedSolver:
             new_rho = _balanced(rho, r / eps_pri, s / eps_dual, mu, tau)
             if new_rho != rho:
                 rho = new_rho
-                rhs = scale(rho) * (b - Dy + rho * Dz)
+                rhs = rhs_at(rho)
         else:
             warnings.warn(f"RegularizedSolver: ADMM stopped at max_iterations={self.max_iterations} before "
                           "reaching the tolerances", GeodesiaWarning, stacklevel=3)
