@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "always_inline.h"
 #include "indexed_heap.h"
 #include "plane_geometry.h"
 #include "require.h"
@@ -252,8 +253,9 @@ FastMarchingResult march(const FastMarchingMesh& fm, const std::vector<FastMarch
   // corner, |CB| = a, |AB| = o), and the index of C's virtual vertex in fm.virtuals (-1 when none).
   // `accepted`: which support is the vertex just accepted (1: A, 2: B, 0: neither), whose state
   // and value the caller holds.
+  // Inlined at its three call sites (a call with nine arguments each otherwise: 7-11 % slower).
   auto update = [&](index_t c, index_t ia, index_t ib, double b, double a, double o, index_t virtual_c,
-                    int accepted, double accepted_value) {
+                    int accepted, double accepted_value) GEODESIA_ALWAYS_INLINE {
     if (state[c] >= kComputed) return;  // computed or a seed
     // Guided (A*): a support still on the front lends its tentative value (an upper bound of
     // its final one, so the update stays an upper bound): accepted out of value order, a vertex
