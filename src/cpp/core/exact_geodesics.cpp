@@ -8,6 +8,7 @@
 #include <system_error>
 #include <thread>
 
+#include "always_inline.h"
 #include "front_exchange.h"
 #include "plane_geometry.h"
 #include "radix_heap.h"
@@ -587,7 +588,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     e.recent_next = static_cast<std::uint8_t>((e.recent_next + 1) % kRecent);
   };
   constexpr int scan_cap = 2;
-  auto push_window = [&](Window w) {
+  auto push_window = [&](Window w) GEODESIA_ALWAYS_INLINE {
     const double l = em.half_edges[w.half_edge].length;
     if (!(w.b1 - w.b0 > tol * l)) return;
     double key = window_min(w);
