@@ -14,6 +14,7 @@ add_library(geodesia_core STATIC
   src/cpp/core/graph_distance.cpp
   src/cpp/core/intrinsic_triangulation.cpp
   src/cpp/core/heat_method.cpp
+  src/cpp/core/cotan_laplacian.cpp
   src/cpp/core/fast_marching.cpp
   src/cpp/core/backtrace.cpp
   src/cpp/core/virtual_source.cpp
@@ -51,6 +52,7 @@ nanobind_add_module(_core NB_STATIC
   src/cpp/bindings/bind_graph.cpp
   src/cpp/bindings/bind_intrinsic.cpp
   src/cpp/bindings/bind_heat.cpp
+  src/cpp/bindings/bind_operators.cpp
   src/cpp/bindings/bind_fast_marching.cpp
   src/cpp/bindings/bind_backtrace.cpp
   src/cpp/bindings/bind_virtual_source.cpp

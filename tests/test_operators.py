@@ -48,6 +48,56 @@ def test_linear_functions_on_planar_meshes():
     assert abs(D @ G - L).max() < 1e-10
 
 
+def _triplet_laplacian(faces, lengths, n, weight=1.0):
+    """The textbook assembly: −½ cot of the facing corner on both off-diagonal entries of each side."""
+    cot = ops.cotangents(lengths)
+    rows, cols, vals = [], [], []
+    for i in range(3):
+        a, b, w = faces[:, i], faces[:, (i + 1) % 3], 0.5 * weight * cot[:, (i + 2) % 3]
+        rows += [a, b, a, b]
+        cols += [b, a, a, b]
+        vals += [-w, -w, w, w]
+    return scipy.sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
+
+@pytest.mark.parametrize("case", ["jittered", "tufted", "unreferenced", "degenerate"])
+def test_cotan_laplacian_matches_the_triplet_assembly_in_canonical_csr(case):
+    if case == "tufted":  # a non-manifold mesh: the intrinsic triangulation of its tufted cover
+        tri = ops.intrinsic_triangulation(two_triangles_bowtie(), tufted=True)
+        faces, lengths, n, weight = tri.faces, tri.lengths, tri.n_vertices, tri.weight
+    else:
+        faces, lengths, n = arrays(gd.examples.plane_grid(7, 6, jitter=0.4, seed=3))
+        weight = 1.0
+        if case == "unreferenced":
+            n += 3  # isolated vertices: an empty row, its diagonal stored as 0
+        if case == "degenerate":  # a zero-area face and a side with both ends on one vertex
+            lengths = lengths.copy()
+            lengths[0] = [1.0, 2.0, 3.0]
+            faces = np.vstack([faces, [[4, 4, 5]]])
+            lengths = np.vstack([lengths, [[0.5, 0.4, 0.3]]])  # an intrinsic loop side of length 0.5
+    L = ops.cotan_laplacian(faces, lengths, n, weight)
+    reference = _triplet_laplacian(faces, lengths, n, weight)
+    assert L.has_canonical_format and L.shape == (n, n)
+    assert abs(L - reference).max() < 1e-12 * max(abs(reference).max(), 1.0)
+    rows = np.repeat(np.arange(n), np.diff(L.indptr))
+    assert np.array_equal(np.unique(rows[L.indices == rows]), np.arange(n))  # every diagonal stored
+    np.testing.assert_allclose(L @ np.ones(n), 0, atol=1e-12)
+
+
+def test_cotan_laplacian_refuses_bad_arrays():
+    faces, lengths, n = arrays(gd.examples.plane_grid(4, 4))
+    with pytest.raises(gd.InputError, match="outside"):
+        ops.cotan_laplacian(faces, lengths, n - 1)
+    bad = lengths.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(gd.InputError, match="side length"):
+        ops.cotan_laplacian(faces, bad, n)
+    with pytest.raises(gd.InputError, match="integer"):
+        ops.cotan_laplacian(faces.astype(float), lengths, n)
+    with pytest.raises(gd.InputError, match="shape"):
+        ops.cotan_laplacian(faces[:, :2], lengths, n)
+
+
 def test_consistent_mass_integrates_products_exactly():
     m = gd.examples.plane_grid(6, 6, jitter=0.3)
     faces, lengths, n = arrays(m)

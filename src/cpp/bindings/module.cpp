@@ -7,6 +7,7 @@ void bind_mesh(nb::module_& m);
 void bind_graph(nb::module_& m);
 void bind_intrinsic(nb::module_& m);
 void bind_heat(nb::module_& m);
+void bind_operators(nb::module_& m);
 void bind_regularized(nb::module_& m);
 void bind_fast_marching(nb::module_& m);
 void bind_backtrace(nb::module_& m);
@@ -23,6 +24,7 @@ NB_MODULE(_core, m) {
   bind_graph(m);
   bind_intrinsic(m);
   bind_heat(m);
+  bind_operators(m);
   bind_regularized(m);
   bind_fast_marching(m);
   bind_backtrace(m);
