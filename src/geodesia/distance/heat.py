@@ -112,12 +112,13 @@ class HeatSolver:
         self._active, self._index, faces = operators.referenced_numbering(mesh, tri.faces)
         n = len(self._active)
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
-        M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
         # The normalise-and-divergence step runs fused in C++ on these per-face arrays.
         self._faces = np.ascontiguousarray(faces, dtype=np.int64)
         self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
         self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
-        mass = M.diagonal()
+        # The lumped mass matrix's diagonal (a third of each incident face's weighted area),
+        # without building the matrix.
+        mass = np.bincount(self._faces.ravel(), weights=np.repeat(self._face_weight / 3, 3), minlength=n)
         heat = operators.scaled_plus_diagonal(L, self.t, mass)  # M + tL
         on_boundary = np.asarray(mesh.is_boundary_vertex)[self._active]
         self.boundary = boundary if on_boundary.any() else "neumann"
