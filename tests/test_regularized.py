@@ -188,6 +188,49 @@ def test_more_accurate_than_heat_on_a_real_mesh_and_where_not():
     assert heat < regularized < 3 * heat  # measured 0.39 % and 0.90 %
 
 
+@pytest.mark.parametrize("case", ["plane", "cylinder", "icosphere"])
+def test_source_disc_beats_the_heat_method_as_alpha_goes_to_zero(case):
+    """With the bound relaxed on a 5h geodesic disc around the source (to |∇(I d)| of the exact
+    distance there), the error falls with α and ends below the heat method's on the analytic
+    meshes, which the paper's discretisation does not (measured at α = 0: plane 0.45 % against
+    heat's 0.94 %, cylinder 0.44 % against 0.74 %, icosphere 0.20 % against 0.39 %; without the
+    disc 1.8 %, 1.5 %, 0.9 %)."""
+    m, src = {"plane": (gd.examples.plane_grid(41, 41, jitter=0.2), 20 * 41 + 20),
+              "cylinder": (gd.examples.cylinder(64, 17), 0),
+              "icosphere": (gd.examples.icosphere(4), 0)}[case]
+    exact = gd.ExactSolver(m).distance(src)
+    err = lambda d: np.abs(d - exact).mean() / exact.max()  # noqa: E731
+    heat = err(gd.HeatSolver(m).distance(src))
+    errors = []
+    for alpha in (0.05, 0.01, 0.0):
+        solver = gd.RegularizedSolver(m, alpha=alpha * m.diagonal, source_disc=5, rel_tol=1e-3)
+        d = solver.distance(src)
+        assert d[src] == 0 and np.all(np.isfinite(d))
+        errors.append(err(d))
+    assert errors[0] >= errors[1] * 0.98 and errors[1] >= errors[2] * 0.98 and errors[0] > errors[2]
+    assert errors[2] < 0.8 * heat
+    plain = err(gd.RegularizedSolver(m, alpha=0.0, rel_tol=1e-3).distance(src))
+    assert plain > heat > errors[2]  # the paper's floor, and the disc below the heat method
+
+
+def test_source_disc_bounds_only_the_disc_faces():
+    m = gd.examples.plane_grid(21, 21, jitter=0.3, seed=2)
+    solver = gd.RegularizedSolver(m, alpha=0.0, source_disc=3, rel_tol=1e-3)
+    d = solver.distance(220)
+    step, bound = solver._disc_relaxation(220)
+    relaxed = np.zeros(m.n_faces, dtype=bool)
+    relaxed[solver._step_order[bound > 1]] = True
+    g = grad_norms(solver, d)
+    assert relaxed.any() and relaxed.sum() < 0.05 * m.n_faces
+    assert g[~relaxed].max() < 1.05  # the paper's bound outside the disc
+    exact = gd.ExactSolver(m).distance(220)
+    assert np.all(d <= exact + 0.02 * exact.max())  # the disc lets u reach, not pass, the exact distance
+    with pytest.raises(gd.InputError, match="source_disc"):
+        gd.RegularizedSolver(m, source_disc=-1)
+    with pytest.raises(gd.InputError, match="source_disc"):
+        gd.RegularizedSolver(m, source_disc=float("nan"))
+
+
 def test_components_without_source_and_options():
     d = gd.RegularizedSolver(two_components()).distance(0)
     assert np.all(np.isinf(d[4:])) and np.all(np.isfinite(d[:4]))

@@ -45,6 +45,14 @@ class RegularizedSolver:
         cotan for the vector-field regulariser (its field is per mesh face).
     max_iterations, abs_tol, rel_tol : ADMM stopping (the reference tolerances 5e-6 and 1e-2).
     warm_start : start from the heat method's distance (fewer iterations).
+    source_disc : float
+        Radius, in mean edge lengths, of a geodesic disc around the sources on whose faces the
+        gradient bound is relaxed to what the exact distance needs there, |∇(I d)| (I: the
+        piecewise-linear interpolant; d from the exact solver, stopped at the radius). 0 (the
+        default) solves the paper's discretisation, whose α → 0 limit sits below the exact
+        distance by O(h): near a point source the exact distance is a cone, its interpolant
+        has |∇| = 1 + O(h²/r²) on a face at distance r, and the bound |∇u| ≤ 1 makes up the
+        difference there. 3–5 removes most of that (see the README).
 
     Notes
     -----
@@ -65,7 +73,7 @@ class RegularizedSolver:
     def __init__(self, mesh: TriangleMesh, *, alpha: float = 0.0, regularizer: str = "dirichlet",
                  field: Any = None, beta: float = 10.0, laplacian: str | None = None,
                  max_iterations: int = 2000, abs_tol: float = 5e-6, rel_tol: float = 1e-2, warm_start: bool = True,
-                 backend: str = "auto"):
+                 backend: str = "auto", source_disc: float = 0.0):
         where = "RegularizedSolver"
         if regularizer not in ("dirichlet", "vector_field", "hessian"):
             raise InputError(f"{where}: regularizer must be 'dirichlet', 'vector_field' or 'hessian'; got {regularizer!r}")
@@ -77,6 +85,9 @@ class RegularizedSolver:
             raise InputError(f"{where}: mesh must be a TriangleMesh; got {type(mesh).__name__}")
         if not (np.isfinite(alpha) and alpha >= 0):
             raise InputError(f"{where}: alpha must be >= 0; got {alpha!r}")
+        if not (isinstance(source_disc, (int, float, np.integer, np.floating)) and np.isfinite(source_disc)
+                and source_disc >= 0):
+            raise InputError(f"{where}: source_disc must be a finite number >= 0; got {source_disc!r}")
         if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) or max_iterations < 1:
             raise InputError(f"{where}: max_iterations must be an integer >= 1; got {max_iterations!r}")
         if laplacian == "cotan":
@@ -99,10 +110,12 @@ class RegularizedSolver:
         # (20 % faster on armadillo, and it evicts less of the factor the next solve reads).
         self._step_order = np.argsort(faces.min(axis=1), kind="stable")
         o = self._step_order
-        self._step = _core.AdmmGradientStep(np.ascontiguousarray(faces[o], dtype=np.int64),
-                                            np.ascontiguousarray(operators.hat_gradients(tri.lengths)[o]),
-                                            np.ascontiguousarray(face_weight[o]),
-                                            np.maximum(self._vertex_area, 1e-300))
+        step_args = (np.ascontiguousarray(faces[o], dtype=np.int64), np.ascontiguousarray(operators.hat_gradients(tri.lengths)[o]),
+                     np.ascontiguousarray(face_weight[o]), np.maximum(self._vertex_area, 1e-300))
+        self._step = _core.AdmmGradientStep(*step_args)
+        self.source_disc = float(source_disc)
+        self._disc_step_args = step_args if self.source_disc > 0 else None  # rescaled per query
+        self._exact = None  # the source disc's ExactSolver, built on first use
         shift = operators._definite_shift(L, self._vertex_area)
         self._eps_M = shift * M
         self._factor = factorize(operators.scaled_plus_diagonal(L, 1.0, shift * self._vertex_area), backend)
@@ -131,7 +144,7 @@ class RegularizedSolver:
             return out
         lit = np.zeros(self.mesh.n_components, dtype=bool)
         lit[self._components[pinned]] = True
-        u = self._admm(pinned, values, sources)
+        u = self._admm(pinned, values, sources, *self._disc_relaxation(sources))
         keep = lit[self._components]
         out[self._active[keep]] = np.maximum(u[keep], 0.0)
         out[pts.vertex[pts.is_vertex]] = 0.0
@@ -190,6 +203,36 @@ class RegularizedSolver:
         first = np.unique(pinned[order], return_index=True)[1]
         return pinned[order][first], values[order][first]
 
+    def _disc_relaxation(self, sources: Any):
+        """(the ADMM step, per-face bound in the step's face order or None) for ``sources``.
+
+        |∇u| ≤ s_f is |∇u / s_f| ≤ 1: the step runs unchanged on the faces' hat gradients divided
+        by s_f and their weights times s_f², which leaves Gᵀ A G — the factorised matrix — as it
+        is (the augmented Lagrangian weighs those faces' residuals by s_f²)."""
+        if self._disc_step_args is None:
+            return self._step, None
+        if self._exact is None:
+            from .exact import ExactSolver
+
+            self._exact = ExactSolver(self.mesh)
+        radius = self.source_disc * self.mesh.mean_edge_length
+        d = self._exact.distance(sources, max_distance=radius)[self._active]
+        faces, grad, weight, vertex_area = self._disc_step_args
+        corner = d[faces]  # (F, 3) in the step's order; inf outside the disc
+        inside = np.flatnonzero(np.isfinite(corner).all(axis=1))
+        g = np.einsum("fi,fik->fk", corner[inside], grad[inside])  # ∇(I d) in each face's frame
+        bound = np.linalg.norm(g, axis=1)
+        steep = bound > 1.0
+        if not steep.any():
+            return self._step, None
+        at, bound = inside[steep], bound[steep]
+        grad, weight = grad.copy(), weight.copy()
+        grad[at] /= bound[:, None, None]
+        weight[at] *= bound * bound
+        scale = np.ones(len(faces))
+        scale[at] = bound
+        return _core.AdmmGradientStep(faces, grad, weight, vertex_area), scale
+
     def _heat_start(self, sources: Any) -> np.ndarray:
         """The heat method's distance on the active vertices (0 where unreachable), its solver
         factored once per RegularizedSolver."""
@@ -202,8 +245,11 @@ class RegularizedSolver:
             u0 = self._heat.distance(sources)[self._active]
         return np.where(np.isfinite(u0), u0, 0.0)
 
-    def _admm(self, pinned: np.ndarray, values: np.ndarray, sources: Any) -> np.ndarray:
+    def _admm(self, pinned: np.ndarray, values: np.ndarray, sources: Any, step=None, bound=None) -> np.ndarray:
+        """ADMM with the fused ``step`` (default: the solver's own); ``bound``: per face in the
+        step's order, the gradient bound s_f ≥ 1 that ``step`` was rescaled for (None: all 1)."""
         G, D = self._G, self._D
+        step = self._step if step is None else step
         n = G.shape[1]
         # Constrained solves K u = r with u[pinned] = values: u = K⁻¹(r − E λ), λ from a k×k system
         # (its pieces cached per factorisation).
@@ -233,9 +279,14 @@ class RegularizedSolver:
         rho = np.sqrt(self._total_area)  # the paper's scaling of the penalty
         relax, mu, tau = 1.7, 10.0, 2.0
         u = self._heat_start(sources) if self.warm_start else np.zeros(n)
-        z = _project(G @ u)
-        Dz, Dy = D @ z, np.zeros(n)  # D z and D y, updated in place by each step
-        z = np.ascontiguousarray(z.reshape(-1, 2)[self._step_order].reshape(-1))  # in the step's face order
+        z = (G @ u).reshape(-1, 2)[self._step_order]  # in the step's face order from here on
+        if bound is not None:  # the rescaled faces' z is ∇u / s_f; D z weighs it by s_f back
+            z /= bound[:, None]
+        z = np.ascontiguousarray(_project(z))
+        unscaled = z if bound is None else (z.reshape(-1, 2) * bound[:, None]).reshape(-1)
+        user_order = np.empty_like(unscaled)
+        user_order.reshape(-1, 2)[self._step_order] = unscaled.reshape(-1, 2)
+        Dz, Dy = D @ user_order, np.zeros(n)  # D z and D y, updated in place by each step
         y = np.zeros_like(z)
         b = self._vertex_area  # ∫u as A_Vᵀu
         abs_pri = self.abs_tol * np.sqrt(self._total_area)
@@ -250,7 +301,7 @@ class RegularizedSolver:
             # the residuals come back as squared norms in the problem's area weights, and the
             # next right-hand side at this ρ is written into rhs (the numpy expression per
             # iteration was 4 % of one on spot).
-            primal2, gradient2, z2, change2, dy2 = self._step(u, rho, relax, z, y, Dz, Dy, b, scale(rho), rhs)
+            primal2, gradient2, z2, change2, dy2 = step(u, rho, relax, z, y, Dz, Dy, b, scale(rho), rhs)
             if not np.isfinite(gradient2):  # a non-finite u reaches every norm: stop at once
                 raise SolverError(f"RegularizedSolver: the {self.backend} solves produced non-finite values")
             r, s = np.sqrt(primal2), rho * np.sqrt(change2)
