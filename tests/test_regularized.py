@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import geodesia as gd
-from conftest import shared_mesh_path, two_components
+from conftest import fin, shared_mesh_path, two_components
 
 
 def grad_norms(solver, d):
@@ -229,6 +229,9 @@ def test_source_disc_bounds_only_the_disc_faces():
         gd.RegularizedSolver(m, source_disc=-1)
     with pytest.raises(gd.InputError, match="source_disc"):
         gd.RegularizedSolver(m, source_disc=float("nan"))
+    with pytest.raises(gd.MeshError, match="source_disc=2.*manifold"):  # an edge with three faces
+        gd.RegularizedSolver(fin(), source_disc=2)
+    assert np.all(np.isfinite(gd.RegularizedSolver(fin()).distance(0)))  # without the disc it runs
 
 
 def test_components_without_source_and_options():

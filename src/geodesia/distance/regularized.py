@@ -115,7 +115,14 @@ class RegularizedSolver:
         self._step = _core.AdmmGradientStep(*step_args)
         self.source_disc = float(source_disc)
         self._disc_step_args = step_args if self.source_disc > 0 else None  # rescaled per query
-        self._exact = None  # the source disc's ExactSolver, built on first use
+        self._exact = None  # the source disc's exact distances (refuses non-manifold meshes: say so now)
+        if self.source_disc > 0:
+            from .exact import ExactSolver
+
+            try:
+                self._exact = ExactSolver(mesh)
+            except InputError as exc:
+                raise type(exc)(f"{where}(source_disc={self.source_disc:g}) takes the disc from the exact solver: {exc}") from None
         shift = operators._definite_shift(L, self._vertex_area)
         self._eps_M = shift * M
         self._factor = factorize(operators.scaled_plus_diagonal(L, 1.0, shift * self._vertex_area), backend)
@@ -211,10 +218,6 @@ class RegularizedSolver:
         is (the augmented Lagrangian weighs those faces' residuals by s_f²)."""
         if self._disc_step_args is None:
             return self._step, None
-        if self._exact is None:
-            from .exact import ExactSolver
-
-            self._exact = ExactSolver(self.mesh)
         radius = self.source_disc * self.mesh.mean_edge_length
         d = self._exact.distance(sources, max_distance=radius)[self._active]
         faces, grad, weight, vertex_area = self._disc_step_args
