@@ -304,8 +304,12 @@ FastMarchingResult march(const FastMarchingMesh& fm, const std::vector<FastMarch
   while (!heap.empty()) {
     const auto v = heap.pop().second;
 #if defined(__GNUC__)
-    // The next vertex to accept is usually the new top: fetch its face list meanwhile.
-    if (!heap.empty()) __builtin_prefetch(fm.fans.data() + m.vertex_face_offsets[heap.top()]);
+    // The next vertex to accept is usually the new top: fetch its face list and its virtual
+    // uses (half the corners are obtuse on scanned meshes: 1-7 % faster) meanwhile.
+    if (!heap.empty()) {
+      __builtin_prefetch(fm.fans.data() + m.vertex_face_offsets[heap.top()]);
+      __builtin_prefetch(fm.virtual_uses.data() + fm.virtual_offsets[heap.top()]);
+    }
 #endif
     state[v] = kComputed;
     const double dv = r.distance[v];
