@@ -232,9 +232,9 @@ class RegularizedSolver:
         grad, weight = grad.copy(), weight.copy()
         grad[at] /= bound[:, None, None]
         weight[at] *= bound * bound
-        scale = np.ones(len(faces))
-        scale[at] = bound
-        return _core.AdmmGradientStep(faces, grad, weight, vertex_area), scale
+        face_bound = np.ones(len(faces))
+        face_bound[at] = bound
+        return _core.AdmmGradientStep(faces, grad, weight, vertex_area), face_bound
 
     def _heat_start(self, sources: Any) -> np.ndarray:
         """The heat method's distance on the active vertices (0 where unreachable), its solver
@@ -287,9 +287,9 @@ class RegularizedSolver:
             z /= bound[:, None]
         z = np.ascontiguousarray(_project(z))
         unscaled = z if bound is None else (z.reshape(-1, 2) * bound[:, None]).reshape(-1)
-        user_order = np.empty_like(unscaled)
-        user_order.reshape(-1, 2)[self._step_order] = unscaled.reshape(-1, 2)
-        Dz, Dy = D @ user_order, np.zeros(n)  # D z and D y, updated in place by each step
+        in_g_order = np.empty_like(unscaled)  # D's columns follow G's faces, not the step's
+        in_g_order.reshape(-1, 2)[self._step_order] = unscaled.reshape(-1, 2)
+        Dz, Dy = D @ in_g_order, np.zeros(n)  # D z and D y, updated in place by each step
         y = np.zeros_like(z)
         b = self._vertex_area  # ∫u as A_Vᵀu
         abs_pri = self.abs_tol * np.sqrt(self._total_area)
