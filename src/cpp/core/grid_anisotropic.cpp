@@ -289,9 +289,7 @@ namespace {
 template <int dim>
 AnisotropicGridResult march_with_stencils(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
   const GridStencils st = grid_stencils(o);
-  std::int64_t longest = 0;
-  for (std::int32_t d : st.step) longest = std::max<std::int64_t>(longest, std::abs(std::int64_t(d)));
-  return longest <= std::numeric_limits<std::int16_t>::max() ? march_on_grid<dim, std::int16_t>(st, seeds, o)
+  return st.max_step <= std::numeric_limits<std::int16_t>::max() ? march_on_grid<dim, std::int16_t>(st, seeds, o)
                                                              : march_on_grid<dim, std::int32_t>(st, seeds, o);
 }
 

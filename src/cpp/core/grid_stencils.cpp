@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include "require.h"
 #include "split_range.h"
@@ -186,10 +187,17 @@ void advance(int dim, const std::int64_t* shape, std::int64_t* c) {
   for (int a = dim - 1; a >= 0 && ++c[a] == shape[a]; --a) c[a] = 0;
 }
 
+// The longest offset coordinate and the longest linear step of some stencils.
+struct Reach {
+  int offset = 0;
+  std::int64_t step = 0;
+  void cover(const Reach& r) { offset = std::max(offset, r.offset), step = std::max(step, r.step); }
+};
+
 // Stencil i of the metric from the superbase `base` (then stencil i's, the next node's start):
-// its weights w and offsets e, stored with their linear steps; returns the longest offset.
+// its weights w and offsets e, stored with their linear steps; returns how far it reaches.
 template <int dim>
-int decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
+Reach decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
                    int base[4][3], double* w, int (*e)[3], double* rho, std::int32_t* step, std::int8_t* offs) {
   constexpr int K = dim == 2 ? 3 : 6, dd = dim * dim;
   const double* H = o.metric + dd * i;
@@ -200,20 +208,22 @@ int decompose_node(const AnisotropicGridOptions& o, const double* scale, const s
   for (int a = 0; a < dd; ++a) D[a] *= scale[a];
   reduce_superbase<dim>(D, base, f);  // D is SPD with H (up to rounding: the reduction is guarded)
   decompose<dim>(base, f, w, e);
-  int longest = 0;
+  Reach reach;
+  std::int8_t e8[3 * K];
   for (int k = 0; k < K; ++k) {
     std::int64_t d = 0;
     for (int a = 0; a < 3; ++a) {
       GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
-      longest = std::max(longest, std::abs(e[k][a]));
+      reach.offset = std::max(reach.offset, std::abs(e[k][a]));
       if (a < dim) d += e[k][a] * stride[a];
+      e8[3 * k + a] = static_cast<std::int8_t>(e[k][a]);
     }
     rho[K * i + k] = w[k];
     step[K * i + k] = static_cast<std::int32_t>(d);
+    reach.step = std::max(reach.step, std::abs(d));
   }
-  for (int k = 0; k < K; ++k)  // last: a char store may alias anything read above
-    for (int a = 0; a < 3; ++a) offs[3 * (K * i + k) + a] = static_cast<std::int8_t>(e[k][a]);
-  return longest;
+  std::memcpy(offs + 3 * K * i, e8, sizeof e8);  // one copy: a char store may alias anything read above
+  return reach;
 }
 
 // The (term, sign) bits of a node at c whose neighbour c ± e_k lies inside the grid with w_k > 0.
@@ -223,8 +233,8 @@ std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, cons
   unsigned bits = 0;
   for (int k = 0; k < K; ++k)
     for (int s = -1; s <= 1; s += 2) {
-      bool in = w[k] > 0;
-      for (int a = 0; a < dim; ++a) in = in && c[a] + s * e[k][a] >= 0 && c[a] + s * e[k][a] < shape[a];
+      bool in = w[k] > 0;  // & not &&: no branches
+      for (int a = 0; a < dim; ++a) in = in & (c[a] + s * e[k][a] >= 0) & (c[a] + s * e[k][a] < shape[a]);
       bits |= unsigned(in) << GridStencils::bit(k, s);
     }
   return static_cast<std::uint16_t>(bits);
@@ -254,24 +264,26 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
   int e[6][3], base[4][3];
   canonical_superbase<dim>(base);
   if (!o.constant_metric) {
-    int longest[2] = {0, 0};  // per half of the nodes
+    Reach reach[2];  // per half of the nodes
     for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
       double node_w[6];
-      int node_e[6][3], start[4][3], half_longest = 0;  // a local: no false sharing
+      int node_e[6][3], start[4][3];
+      Reach half_reach;  // a local: no false sharing
       canonical_superbase<dim>(start);
       std::int64_t c[3] = {0, 0, 0};
       coordinates_of(begin, dim, stride, shape, c);
       for (std::int64_t i = begin; i < end; ++i, advance(dim, shape, c)) {
-        const int l = decompose_node<dim>(o, scale, stride, i, start, node_w, node_e, rho, step, offs);
-        half_longest = std::max(half_longest, l);
+        half_reach.cover(decompose_node<dim>(o, scale, stride, i, start, node_w, node_e, rho, step, offs));
         inside[i] = inside_bits<dim>(shape, c, node_w, node_e);
       }
-      longest[half] = half_longest;
+      reach[half] = half_reach;
     });
-    st.max_offset = std::max(longest[0], longest[1]);
+    reach[0].cover(reach[1]);
+    st.max_offset = reach[0].offset, st.max_step = reach[0].step;
     return;
   }
-  st.max_offset = decompose_node<dim>(o, scale, stride, 0, base, w, e, rho, step, offs);
+  const Reach reach = decompose_node<dim>(o, scale, stride, 0, base, w, e, rho, step, offs);
+  st.max_offset = reach.offset, st.max_step = reach.step;
   // One stencil: the bits whose offset stays inside, per axis, then per node their AND.
   std::vector<std::uint16_t> along[3];
   for (int a = 0; a < dim; ++a) {
@@ -332,13 +344,12 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
   constexpr int K = dim == 2 ? 3 : 6;
   const std::int64_t n = st.n;
   const int R = st.max_offset;
-  auto same_stencil = [&](std::int64_t x, std::int64_t y) {
-    for (int k = 0; k < K; ++k) {
-      if ((st.rho[K * x + k] > 0) != (st.rho[K * y + k] > 0)) return false;
-      for (int a = 0; a < dim; ++a)
-        if (st.offs[3 * (K * x + k) + a] != st.offs[3 * (K * y + k) + a]) return false;
-    }
-    return true;
+  const double* rho = st.rho.data();  // locals: the char stores below would reload members
+  const std::int8_t* offs = st.offs.data();
+  auto same_stencil = [rho, offs](std::int64_t x, std::int64_t y) {
+    bool same = std::memcmp(offs + 3 * K * x, offs + 3 * K * y, 3 * K) == 0;
+    for (int k = 0; k < K; ++k) same &= (rho[K * x + k] > 0) == (rho[K * y + k] > 0);
+    return same;
   };
   // Bit a of change[x]: x and x + 1_a differ; spread over the pairs inside [y − R, y + R], it
   // flags the irregular nodes, and spread again, the nodes within R of one.
@@ -347,9 +358,12 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
   for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
     std::int64_t c[3] = {0, 0, 0};
     coordinates_of(begin, dim, st.stride, o.shape, c);
-    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c))
+    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c)) {
+      unsigned bits = 0;
       for (int a = 0; a < dim; ++a)
-        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) change[x] |= std::uint8_t(1u << a);
+        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) bits |= 1u << a;
+      change[x] = static_cast<std::uint8_t>(bits);
+    }
   });
   spread_over_box(st, o.shape, change, spread, R, true);
   for (std::int64_t y = 0; y < n; ++y) {
@@ -367,8 +381,7 @@ template <int dim>
 void reverse_lists(GridStencils& st, const std::vector<std::uint8_t>& near) {
   constexpr int K = dim == 2 ? 3 : 6;
   const std::int64_t n = st.n;
-  std::int64_t reach = 0;
-  for (std::int32_t d : st.step) reach = std::max<std::int64_t>(reach, std::abs(std::int64_t(d)));
+  const std::int64_t reach = st.max_step;
   assign_on_huge_pages(st.rev_off, static_cast<std::size_t>(n) + 1, 0);
   std::vector<std::int32_t> cur;  // the next free entry of each y's list
   for (int pass = 0; pass < 2; ++pass) {

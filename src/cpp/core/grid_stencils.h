@@ -29,6 +29,7 @@ struct GridStencils {
   std::vector<std::int32_t> rev_off, rev;
   std::vector<std::uint8_t> rev_bit;
   int max_offset = 0;           // the longest offset coordinate (grows like √cond(H))
+  std::int64_t max_step = 0;    // the longest |step|
   std::int64_t irregular = 0;   // irregular nodes
 
   std::int64_t stencil(std::int64_t x) const { return constant ? 0 : x; }
