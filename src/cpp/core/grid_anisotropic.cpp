@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 
 #include "grid_stencils.h"
 #include "radix_heap.h"
 #include "require.h"
+#include "split_range.h"
 #include "zeroed_pages.h"
 
 namespace geodesia {
@@ -37,13 +39,17 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
   // as a lambda in the hot loops (a function pointer there was an indirect call per neighbour:
   // 40 % slower). A constant metric keeps one record and reads the inside bits apart.
   const bool constant = o.constant_metric;
-  std::vector<FrontStencil<K, Step>> records(constant ? 1 : static_cast<std::size_t>(n));
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    for (int k = 0; k < K; ++k)
-      records[i].rho[k] = st.rho[K * i + k], records[i].step[k] = static_cast<Step>(st.step[K * i + k]);
-    records[i].inside = st.inside[i];
-  }
-  const FrontStencil<K, Step>* node = records.data();
+  const std::int64_t n_records = constant ? 1 : n;
+  // Left uninitialised (no zeroing pass) and filled on two threads, which also take its page faults.
+  std::unique_ptr<FrontStencil<K, Step>[]> records(new FrontStencil<K, Step>[static_cast<std::size_t>(n_records)]);
+  for_halves(n_records, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      for (int k = 0; k < K; ++k)
+        records[i].rho[k] = st.rho[K * i + k], records[i].step[k] = static_cast<Step>(st.step[K * i + k]);
+      records[i].inside = st.inside[i];
+    }
+  });
+  const FrontStencil<K, Step>* node = records.get();
   const std::uint16_t* inside = st.inside.data();
   const std::int32_t *rev_off = st.rev_off.data(), *rev = st.rev.data();
   const std::uint8_t* rev_bit = st.rev_bit.data();
