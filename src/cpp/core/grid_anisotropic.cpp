@@ -121,9 +121,11 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
   std::vector<double> value;
   assign_on_huge_pages(value, static_cast<std::size_t>(n), -kInf);
   assign_on_huge_pages(r.label, static_cast<std::size_t>(n), -1);
-  constexpr std::uint8_t kComputed = 1, kFrozen = 2, kDeferred = 4;  // kDeferred: see push_or_defer
-  std::vector<std::uint8_t> flags;
-  assign_on_huge_pages(flags, static_cast<std::size_t>(n), std::uint8_t(0));
+  // Per node its state, in one int32 the front reads anyway: far, accepted, a frozen seed value,
+  // or (≥ 0) its slot in the front's pool of sums (a separate flags array cost a load a visit).
+  constexpr std::int32_t kFar = -1, kAccepted = -2, kFrozen = -3;
+  std::vector<std::int32_t> slot;
+  assign_on_huge_pages(slot, static_cast<std::size_t>(n), kFar);
   RadixHeap<std::int32_t, false, 8> heap;  // stale entries are skipped when they come out
   auto hnorm = [&](std::int64_t i, const double* v) {  // ‖v‖ in H at node i (physical units)
     const double* H = tensor(i);
@@ -159,7 +161,7 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
           if (o.mask && segment_blocked(s.position, node)) continue;  // not in straight sight of the seed
           const double u = 0.5 * (hnorm(near, delta) + hnorm(q, delta));
           if (u < -value[q] && u <= o.max_distance) {
-            value[q] = -u, r.label[q] = s.label, flags[q] = kFrozen;
+            value[q] = -u, r.label[q] = s.label, slot[q] = kFrozen;
             heap.push(u, static_cast<std::int32_t>(q));
           }
         }
@@ -186,22 +188,22 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
   // order as the full solve, without re-reading the stencil or sorting it.
   struct Sums {
     double a, b, g, u;   // Σρ, Σρv, Σρv² over the causal terms; the solution u
-    std::uint32_t seen;  // the terms that have had a support
+    std::uint32_t seen;  // the terms that have had a support, and kDeferred (see push_or_defer)
   };
+  constexpr std::uint32_t kDeferred = 1u << 31;
   // The front in a function of its own (a lambda): compiled inline with the set-up above, it
   // ran 5–7 % slower.
   auto march = [&] {
     constexpr int T = K, kAhead = 3;
     std::vector<Sums> pool;  // the front's sums, a slot per node from its first support to acceptance
-    std::vector<std::int32_t> free_slots, slot;
-    assign_on_huge_pages(slot, static_cast<std::size_t>(n), -1);
+    std::vector<std::int32_t> free_slots;
     // A node whose stencil neighbour waits in the front with a smaller key is updated again, to
     // a value no larger, when that neighbour is accepted (it comes first and visits the node),
     // so its push is deferred until then: most nodes are pushed once, not once per support.
     // The neighbour may itself be deferred: it then waits on one with a smaller key still, and
     // that chain ends in the queue, so each link is accepted before the node's key comes up
     // (no flag to read, no branch per neighbour: 17 % faster in 2D, 40 % in 3D).
-    auto push_or_defer = [&](std::int64_t x) {
+    auto push_or_defer = [&](std::int64_t x, Sums& f) {
       const double key = -value[x];
       const Step* sx = record(x).step;
       const unsigned in = inside_bits(x);
@@ -214,19 +216,19 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
           queued = std::min(queued, vy < 0 ? -vy : kInf);
         }
       if (queued < key) {
-        flags[x] |= kDeferred;
+        f.seen |= kDeferred;
       } else {
-        flags[x] &= ~kDeferred;
+        f.seen &= ~kDeferred;
         heap.push(key, static_cast<std::int32_t>(x));
       }
     };
     // y, just accepted with value vy, is x's neighbour through x's (term, sign) bit b.
     auto visit = [&](std::int64_t x, int b, std::int64_t y, double vy) {
-      if (flags[x] & (kComputed | kFrozen) || blocked(x)) return;
+      std::int32_t at = slot[x];
+      if (at == kAccepted || at == kFrozen || blocked(x)) return;
       bool lower = false;
       if (hidden.empty() || !(hidden[x] >> b & 1)) {
-        std::int32_t at = slot[x];
-        if (at < 0) {
+        if (at == kFar) {
           if (free_slots.empty()) {
             at = static_cast<std::int32_t>(pool.size());
             pool.push_back({});
@@ -251,15 +253,15 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
           }
         }
       }
-      if (lower || flags[x] & kDeferred) push_or_defer(x);
+      if (at >= 0 && (lower || pool[at].seen & kDeferred)) push_or_defer(x, pool[at]);
     };
     while (!heap.empty()) {
       const std::int64_t y = heap.pop().second;
-      if (flags[y] & kComputed) continue;  // a stale entry
+      if (slot[y] == kAccepted) continue;  // a stale entry
       const double vy = value[y] = -value[y];
-      flags[y] |= kComputed;
+      if (slot[y] >= 0) free_slots.push_back(slot[y]);
+      slot[y] = kAccepted;
       ++r.accepted;
-      if (slot[y] >= 0) free_slots.push_back(slot[y]), slot[y] = -1;
       if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
       if (!o.constant_metric)  // the per-node lines the front needs next, a few cells ahead
         for (int a = 0; a < dim; ++a)
@@ -281,9 +283,9 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
   };
   march();
   if (!track_labels && !seeds.empty())
-    for (std::int64_t i = 0; i < n; ++i) r.label[i] = flags[i] & kComputed ? seeds.front().label : -1;
+    for (std::int64_t i = 0; i < n; ++i) r.label[i] = slot[i] == kAccepted ? seeds.front().label : -1;
   for (std::int64_t i = 0; i < n; ++i)
-    if (!(flags[i] & kComputed) || value[i] > o.max_distance) value[i] = kInf, r.label[i] = -1;
+    if (slot[i] != kAccepted || value[i] > o.max_distance) value[i] = kInf, r.label[i] = -1;
   r.distance = std::move(value);
   return r;
 }
