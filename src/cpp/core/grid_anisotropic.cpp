@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "always_inline.h"
 #include "grid_stencils.h"
 #include "radix_heap.h"
 #include "require.h"
@@ -223,7 +224,7 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
       }
     };
     // y, just accepted with value vy, is x's neighbour through x's (term, sign) bit b.
-    auto visit = [&](std::int64_t x, int b, std::int64_t y, double vy) {
+    auto visit = [&](std::int64_t x, int b, std::int64_t y, double vy) GEODESIA_ALWAYS_INLINE {
       std::int32_t at = slot[x];
       if (at == kAccepted || at == kFrozen || blocked(x)) return;
       bool lower = false;
