@@ -203,7 +203,10 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
     // so its push is deferred until then: most nodes are pushed once, not once per support.
     // The neighbour may itself be deferred: it then waits on one with a smaller key still, and
     // that chain ends in the queue, so each link is accepted before the node's key comes up
-    // (no flag to read, no branch per neighbour: 17 % faster in 2D, 40 % in 3D).
+    // (no flag to read, no branch per neighbour: 17 % faster in 2D, 40 % in 3D). Only the
+    // neighbours through terms without a support can lower the node: a term's second support
+    // changes nothing, so waiting for it would only delay the push (a node with every term
+    // supported is final and pushed at once).
     auto push_or_defer = [&](std::int64_t x, Sums& f) {
       const double key = -value[x];
       const Step* sx = record(x).step;
@@ -211,6 +214,7 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
       double queued = kInf;  // the smallest key of a neighbour in the queue
       for (int k = 0; k < T; ++k)
         for (int s = -1; s <= 1; s += 2) {
+          if (f.seen >> k & 1) continue;
           if (!(in >> bit(k, s) & 1)) continue;
           const std::int64_t y = x + s * sx[k];
           const double vy = value[y];
