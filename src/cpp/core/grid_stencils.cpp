@@ -351,20 +351,62 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
     for (int k = 0; k < K; ++k) same &= (rho[K * x + k] > 0) == (rho[K * y + k] > 0);
     return same;
   };
-  // Bit a of change[x]: x and x + 1_a differ; spread over the pairs inside [y − R, y + R], it
-  // flags the irregular nodes, and spread again, the nodes within R of one.
-  std::vector<std::uint8_t> change(static_cast<std::size_t>(n), 0), spread(static_cast<std::size_t>(n));
-  if (R == 0) return change;  // every offset 0: no neighbours at all
-  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+  // The pairs (x, x + 1_a) whose stencils differ, as x · 4 + a, per half of the xs.
+  std::vector<std::int64_t> changes[2];
+  std::vector<std::uint8_t> near(static_cast<std::size_t>(n), 0);
+  if (R == 0) return near;  // every offset 0: no neighbours at all
+  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
     std::int64_t c[3] = {0, 0, 0};
     coordinates_of(begin, dim, st.stride, o.shape, c);
-    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c)) {
-      unsigned bits = 0;
+    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c))
       for (int a = 0; a < dim; ++a)
-        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) bits |= 1u << a;
-      change[x] = static_cast<std::uint8_t>(bits);
-    }
+        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) changes[half].push_back(4 * x + a);
   });
+  const std::int64_t n_changes = static_cast<std::int64_t>(changes[0].size() + changes[1].size());
+  // y is irregular when a differing pair lies inside [y − R, y + R]; an x may reach an irregular
+  // node when it lies within R of one. Few pairs (smooth metrics): mark those boxes directly;
+  // many: two separable OR filters per axis over the whole grid.
+  std::int64_t box = 1;
+  for (int a = 0; a < dim; ++a) box *= 2 * R + 1;
+  if (n_changes * box <= n) {
+    std::vector<std::int64_t> irregular;
+    auto for_box = [&](const std::int64_t* lo, const std::int64_t* hi, auto&& mark) {
+      for (std::int64_t i0 = lo[0]; i0 <= hi[0]; ++i0)
+        for (std::int64_t i1 = lo[1]; i1 <= hi[1]; ++i1)
+          for (std::int64_t i2 = lo[2]; i2 <= hi[2]; ++i2) mark(i0 * st.stride[0] + i1 * st.stride[1] + i2 * st.stride[2]);
+    };
+    for (const auto& list : changes)
+      for (std::int64_t code : list) {
+        const std::int64_t x = code / 4;
+        const int along = static_cast<int>(code % 4);
+        std::int64_t c[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        coordinates_of(x, dim, st.stride, o.shape, c);
+        for (int a = 0; a < dim; ++a) {  // the ys within R of both x and x + 1_along
+          lo[a] = std::max<std::int64_t>(0, c[a] + (a == along) - R);
+          hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
+        }
+        for_box(lo, hi, [&](std::int64_t y) {
+          if (st.inside[y] & GridStencils::kIrregular) return;
+          st.inside[y] |= GridStencils::kIrregular;
+          irregular.push_back(y);
+        });
+      }
+    st.irregular = static_cast<std::int64_t>(irregular.size());
+    for (std::int64_t y : irregular) {
+      std::int64_t c[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+      coordinates_of(y, dim, st.stride, o.shape, c);
+      for (int a = 0; a < dim; ++a)
+        lo[a] = std::max<std::int64_t>(0, c[a] - R), hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
+      for_box(lo, hi, [&](std::int64_t x) { near[x] = 1; });
+    }
+    return near;
+  }
+  // Bit a of change[x]: x and x + 1_a differ; spread over the pairs inside [y − R, y + R], it
+  // flags the irregular nodes, and spread again, the nodes within R of one.
+  std::vector<std::uint8_t>& change = near;
+  std::vector<std::uint8_t> spread(static_cast<std::size_t>(n));
+  for (const auto& list : changes)
+    for (std::int64_t code : list) change[code / 4] |= std::uint8_t(1u << (code % 4));
   spread_over_box(st, o.shape, change, spread, R, true);
   for (std::int64_t y = 0; y < n; ++y) {
     const bool irregular = change[y] != 0;
