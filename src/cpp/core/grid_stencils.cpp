@@ -82,7 +82,7 @@ void pair_forms(const double* D, const int b[4][3], double f[4][4]) {
 // f: its pair forms. Neighbouring nodes of a smooth metric share their superbase, so starting
 // from the previous node's usually needs no flip at all.
 template <int dim>
-void reduce_superbase(const double* D, int b[4][3], double f[4][4]) {
+bool reduce_superbase(const double* D, int b[4][3], double f[4][4]) {  // true if b changed
   const int m = dim + 1;
   for (int iter = 0;; ++iter) {
     GEODESIA_REQUIRE(iter < 10000, "Selling's reduction did not converge (metric too anisotropic)");
@@ -91,7 +91,7 @@ void reduce_superbase(const double* D, int b[4][3], double f[4][4]) {
     for (int i = 0; i < m && fi < 0; ++i)
       for (int j = i + 1; j < m; ++j)
         if (f[i][j] > 0) { fi = i, fj = j; break; }
-    if (fi < 0) return;
+    if (fi < 0) return iter > 0;
     // b_i ← −b_i and every other b_k (k ≠ j) gains b_i: twice in 2D (b_k ← b_i − b_j), once in 3D,
     // so the vectors still sum to zero.
     const int bi[3] = {b[fi][0], b[fi][1], b[fi][2]};
@@ -112,18 +112,28 @@ void canonical_superbase(int b[4][3]) {
     for (int a = 0; a < 3; ++a) b[k][a] = k == a && k < dim ? 1 : k == dim && a < dim ? -1 : 0;
 }
 
-// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b and its pair forms f.
+// D = Σ ρ_k e_k e_kᵀ from an obtuse superbase b and its pair forms f: the weights (which depend
+// on D) and the offsets (which depend on b only).
 template <int dim>
-int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3]) {
-  if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ with e_k = b_k turned by 90°
+void weights(const double f[4][4], double rho[6]) {
+  if (dim == 2) {  // ρ_k = −⟨b_i, D b_j⟩ for the other two i, j
     for (int k = 0; k < 3; ++k) {
       const int i = (k + 1) % 3, j = (k + 2) % 3;
       rho[k] = -f[std::min(i, j)][std::max(i, j)];
-      e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
     }
-    return 3;
+    return;
   }
-  int t = 0;  // ρ_ij = −⟨b_i, D b_j⟩ with e_ij = b_k × b_l ({i, j, k, l} = {0, 1, 2, 3})
+  int t = 0;  // ρ_ij = −⟨b_i, D b_j⟩
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j, ++t) rho[t] = -f[i][j];
+}
+template <int dim>
+void offsets(const int b[4][3], int e[6][3]) {
+  if (dim == 2) {  // e_k = b_k turned by 90°
+    for (int k = 0; k < 3; ++k) e[k][0] = -b[k][1], e[k][1] = b[k][0], e[k][2] = 0;
+    return;
+  }
+  int t = 0;  // e_ij = b_k × b_l ({i, j, k, l} = {0, 1, 2, 3})
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j, ++t) {
       int kl[2], c = 0;
@@ -131,10 +141,14 @@ int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3
         if (q != i && q != j) kl[c++] = q;
       const int* u = b[kl[0]];
       const int* v = b[kl[1]];
-      rho[t] = -f[i][j];
       e[t][0] = u[1] * v[2] - u[2] * v[1], e[t][1] = u[2] * v[0] - u[0] * v[2], e[t][2] = u[0] * v[1] - u[1] * v[0];
     }
-  return 6;
+}
+template <int dim>
+int decompose(const int b[4][3], const double f[4][4], double rho[6], int e[6][3]) {
+  weights<dim>(f, rho);
+  offsets<dim>(b, e);
+  return dim == 2 ? 3 : 6;
 }
 
 template <int dim>
@@ -194,11 +208,40 @@ struct Reach {
   void cover(const Reach& r) { offset = std::max(offset, r.offset), step = std::max(step, r.step); }
 };
 
-// Stencil i of the metric from the superbase `base` (then stencil i's, the next node's start):
-// its weights w and offsets e, stored with their linear steps; returns how far it reaches.
+// What a superbase's stencil shares over the nodes whose reduction keeps it: offsets, their
+// linear steps and bytes, how far they reach. Rebuilt only after a flip (smooth metrics: rarely).
 template <int dim>
-Reach decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
-                   int base[4][3], double* w, int (*e)[3], double* rho, std::int32_t* step, std::int8_t* offs) {
+struct StencilShape {
+  static constexpr int K = dim == 2 ? 3 : 6;
+  bool valid = false;
+  int e[6][3];
+  std::int32_t step[6];
+  std::int8_t e8[3 * K];
+  Reach reach;
+  void build(const int b[4][3], const std::int64_t* stride) {
+    offsets<dim>(b, e);
+    reach = Reach();
+    for (int k = 0; k < K; ++k) {
+      std::int64_t d = 0;
+      for (int a = 0; a < 3; ++a) {
+        GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
+        reach.offset = std::max(reach.offset, std::abs(e[k][a]));
+        if (a < dim) d += e[k][a] * stride[a];
+        e8[3 * k + a] = static_cast<std::int8_t>(e[k][a]);
+      }
+      step[k] = static_cast<std::int32_t>(d);
+      reach.step = std::max(reach.step, std::abs(d));
+    }
+    valid = true;
+  }
+};
+
+// Stencil i of the metric from the superbase `base` (then stencil i's, the next node's start)
+// and its shape: its weights w, stored with the shape's steps and offsets.
+template <int dim>
+void decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
+                    int base[4][3], StencilShape<dim>& shape, double* w, double* rho, std::int32_t* step,
+                    std::int8_t* offs) {
   constexpr int K = dim == 2 ? 3 : 6, dd = dim * dim;
   const double* H = o.metric + dd * i;
   GEODESIA_REQUIRE(is_symmetric<dim>(H), "metric at node " << i << " is not symmetric");
@@ -206,31 +249,27 @@ Reach decompose_node(const AnisotropicGridOptions& o, const double* scale, const
   double D[9], f[4][4];
   invert<dim>(H, D);
   for (int a = 0; a < dd; ++a) D[a] *= scale[a];
-  reduce_superbase<dim>(D, base, f);  // D is SPD with H (up to rounding: the reduction is guarded)
-  decompose<dim>(base, f, w, e);
-  Reach reach;
-  std::int8_t e8[3 * K];
-  for (int k = 0; k < K; ++k) {
-    std::int64_t d = 0;
-    for (int a = 0; a < 3; ++a) {
-      GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
-      reach.offset = std::max(reach.offset, std::abs(e[k][a]));
-      if (a < dim) d += e[k][a] * stride[a];
-      e8[3 * k + a] = static_cast<std::int8_t>(e[k][a]);
-    }
-    rho[K * i + k] = w[k];
-    step[K * i + k] = static_cast<std::int32_t>(d);
-    reach.step = std::max(reach.step, std::abs(d));
-  }
-  std::memcpy(offs + 3 * K * i, e8, sizeof e8);  // one copy: a char store may alias anything read above
-  return reach;
+  // D is SPD with H (up to rounding: the reduction is guarded)
+  if (reduce_superbase<dim>(D, base, f) || !shape.valid) shape.build(base, stride);
+  weights<dim>(f, w);
+  for (int k = 0; k < K; ++k) rho[K * i + k] = w[k];
+  std::memcpy(step + K * i, shape.step, K * sizeof(std::int32_t));
+  std::memcpy(offs + 3 * K * i, shape.e8, sizeof shape.e8);  // last: a char store may alias anything read above
 }
 
-// The (term, sign) bits of a node at c whose neighbour c ± e_k lies inside the grid with w_k > 0.
+// The (term, sign) bits of a node at c whose neighbour c ± e_k lies inside the grid with w_k > 0
+// (reach: the longest offset coordinate; nodes at least that far from the sides need no tests).
 template <int dim>
-std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, const double* w, const int (*e)[3]) {
+std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, const double* w, const int (*e)[3],
+                          int reach) {
   constexpr int K = dim == 2 ? 3 : 6;
+  bool interior = true;
+  for (int a = 0; a < dim; ++a) interior &= (c[a] >= reach) & (c[a] + reach < shape[a]);
   unsigned bits = 0;
+  if (interior) {
+    for (int k = 0; k < K; ++k) bits |= unsigned(w[k] > 0) * (3u << 2 * k);
+    return static_cast<std::uint16_t>(bits);
+  }
   for (int k = 0; k < K; ++k)
     for (int s = -1; s <= 1; s += 2) {
       bool in = w[k] > 0;  // & not &&: no branches
@@ -267,14 +306,16 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
     Reach reach[2];  // per half of the nodes
     for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
       double node_w[6];
-      int node_e[6][3], start[4][3];
+      int start[4][3];
+      StencilShape<dim> current;
       Reach half_reach;  // a local: no false sharing
       canonical_superbase<dim>(start);
       std::int64_t c[3] = {0, 0, 0};
       coordinates_of(begin, dim, stride, shape, c);
       for (std::int64_t i = begin; i < end; ++i, advance(dim, shape, c)) {
-        half_reach.cover(decompose_node<dim>(o, scale, stride, i, start, node_w, node_e, rho, step, offs));
-        inside[i] = inside_bits<dim>(shape, c, node_w, node_e);
+        decompose_node<dim>(o, scale, stride, i, start, current, node_w, rho, step, offs);
+        half_reach.cover(current.reach);
+        inside[i] = inside_bits<dim>(shape, c, node_w, current.e, current.reach.offset);
       }
       reach[half] = half_reach;
     });
@@ -282,8 +323,10 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
     st.max_offset = reach[0].offset, st.max_step = reach[0].step;
     return;
   }
-  const Reach reach = decompose_node<dim>(o, scale, stride, 0, base, w, e, rho, step, offs);
-  st.max_offset = reach.offset, st.max_step = reach.step;
+  StencilShape<dim> only;
+  decompose_node<dim>(o, scale, stride, 0, base, only, w, rho, step, offs);
+  std::memcpy(e, only.e, sizeof e);
+  st.max_offset = only.reach.offset, st.max_step = only.reach.step;
   // One stencil: the bits whose offset stays inside, per axis, then per node their AND.
   std::vector<std::uint16_t> along[3];
   for (int a = 0; a < dim; ++a) {
