@@ -17,49 +17,56 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A node's stencil as the front reads it — weights, linear steps and inside bits in one record
-// (32 bytes in 2D, 64 in 3D with 16-bit steps), so a visit touches one line where the separate
-// arrays cost three: 15 % off the 512² march. Step is int16_t when every step fits.
+// 3D: the front's copy of a node's stencil with its offsets as linear steps — 16-bit when every
+// step fits, so 64 bytes, one line (the set-up's records hold offsets: 72 bytes, two lines; 18 %
+// slower to march). 2D reads the set-up's 32-byte records directly.
 template <int K, class Step>
-struct alignas(8) FrontStencil {
+struct alignas(8) SteppedRecord {
   double rho[K];
   Step step[K];
   std::uint16_t inside;
 };
+template <int K, class Step>
+std::int64_t record_step(const SteppedRecord<K, Step>& r, int k, std::int64_t, std::int64_t) {
+  return r.step[k];
+}
+template <class Record>
+std::int64_t record_step(const Record& r, int k, std::int64_t s0, std::int64_t s1) {  // from offsets
+  const std::int8_t* e = r.e[k];
+  return sizeof(r.e[k]) == 2 ? e[0] * s0 + e[1] : e[0] * s0 + e[1] * s1 + e[sizeof(r.e[k]) - 1];
+}
 
-template <int dim, class Step>
-AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<GridSeedPoint>& seeds,
-                                    const AnisotropicGridOptions& o) {
+template <int dim, class Record>
+AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* node,
+                                    const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
   const std::int64_t n = st.n;
   const std::int64_t* stride = st.stride;
   constexpr int K = dim == 2 ? 3 : 6;
-  constexpr std::uint16_t kIrregular = GridStencils::kIrregular;
+  constexpr std::uint16_t kIrregular = StencilBits::kIrregular;
   const int dd = dim * dim;
   auto tensor = [&](std::int64_t i) { return o.metric + (o.constant_metric ? 0 : dd * i); };
-  // The front's own copies of GridStencils' accessors: raw pointers, a compile-time K and `bit`
-  // as a lambda in the hot loops (a function pointer there was an indirect call per neighbour:
-  // 40 % slower). A constant metric keeps one record and reads the inside bits apart.
+  // The front's own copies of GridStencils' accessors: raw pointers, local strides, a
+  // compile-time K and `bit` as a lambda in the hot loops (a function pointer there was an
+  // indirect call per neighbour: 40 % slower). A constant metric keeps one record, its steps
+  // and per-node inside bits apart.
   const bool constant = o.constant_metric;
-  const std::int64_t n_records = constant ? 1 : n;
-  // Left uninitialised (no zeroing pass) and filled on two threads, which also take its page faults.
-  std::unique_ptr<FrontStencil<K, Step>[]> records(new FrontStencil<K, Step>[static_cast<std::size_t>(n_records)]);
-  for_halves(n_records, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
-    for (std::int64_t i = begin; i < end; ++i) {
-      for (int k = 0; k < K; ++k)
-        records[i].rho[k] = st.rho[K * i + k], records[i].step[k] = static_cast<Step>(st.step[K * i + k]);
-      records[i].inside = st.inside[i];
-    }
-  });
-  const FrontStencil<K, Step>* node = records.get();
   const std::uint16_t* inside = st.inside.data();
   const std::int32_t *rev_off = st.rev_off.data(), *rev = st.rev.data();
   const std::uint8_t* rev_bit = st.rev_bit.data();
-  auto bit = [](int k, int sign) { return GridStencils::bit(k, sign); };
-  auto record = [&](std::int64_t x) -> const FrontStencil<K, Step>& { return node[constant ? 0 : x]; };
+  const std::int64_t s0 = st.stride[0], s1 = st.stride[1];
+  std::int64_t constant_step[K];
+  for (int k = 0; k < K; ++k) constant_step[k] = st.step(0, k);
+  auto bit = [](int k, int sign) { return StencilBits::bit(k, sign); };
+  auto record = [&](std::int64_t x) -> const Record& { return node[constant ? 0 : x]; };
   auto inside_bits = [&](std::int64_t x) -> unsigned { return constant ? inside[x] : node[x].inside; };
+  // e_k as a linear step (in 2D from the record's offsets, a multiply-add a neighbour: cheaper
+  // than the bytes a node it would take to store them).
+  auto step_of = [&](const Record& rx, int k) -> std::int64_t {
+    return constant ? constant_step[k] : record_step(rx, k, s0, s1);
+  };
   auto neighbour = [&](std::int64_t x, int k, int sign) -> std::int64_t {
     if (!(inside_bits(x) >> bit(k, sign) & 1)) return -1;
-    return x + sign * record(x).step[k];
+    return x + sign * step_of(record(x), k);
   };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
   AnisotropicGridResult r;
@@ -108,7 +115,7 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
       for (int a = 0; a < dim; ++a) px[a] = double(rest / stride[a]), rest %= stride[a];
       for (int k = 0; k < K; ++k)
         for (int s = -1; s <= 1; s += 2) {
-          const std::int8_t* e = st.offset(x, k);
+          const std::int8_t* e = st.record(x).e[k];
           if (neighbour(x, k, s) < 0) continue;
           double py[3] = {0, 0, 0};
           for (int a = 0; a < dim; ++a) py[a] = px[a] + s * e[a];
@@ -209,14 +216,14 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
     // supported is final and pushed at once).
     auto push_or_defer = [&](std::int64_t x, Sums& f) {
       const double key = -value[x];
-      const Step* sx = record(x).step;
+      const Record& rx = record(x);
       const unsigned in = inside_bits(x);
       double queued = kInf;  // the smallest key of a neighbour in the queue
       for (int k = 0; k < T; ++k)
         for (int s = -1; s <= 1; s += 2) {
           if (f.seen >> k & 1) continue;
           if (!(in >> bit(k, s) & 1)) continue;
-          const std::int64_t y = x + s * sx[k];
+          const std::int64_t y = x + s * step_of(rx, k);
           const double vy = value[y];
           queued = std::min(queued, vy < 0 ? -vy : kInf);
         }
@@ -299,11 +306,32 @@ AnisotropicGridResult march_on_grid(const GridStencils& st, const std::vector<Gr
 
 namespace {
 
-template <int dim>
-AnisotropicGridResult march_with_stencils(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
-  const GridStencils st = grid_stencils(o);
-  return st.max_step <= std::numeric_limits<std::int16_t>::max() ? march_on_grid<dim, std::int16_t>(st, seeds, o)
-                                                             : march_on_grid<dim, std::int32_t>(st, seeds, o);
+template <class Step>
+AnisotropicGridResult march_stepped_3d(const GridStencils<3>& st, const std::vector<GridSeedPoint>& seeds,
+                                       const AnisotropicGridOptions& o) {
+  constexpr int K = GridStencils<3>::K;
+  const std::int64_t n_records = st.constant ? 1 : st.n;
+  // Left uninitialised (no zeroing pass) and filled on two threads, which also take its page faults.
+  std::unique_ptr<SteppedRecord<K, Step>[]> copy(new SteppedRecord<K, Step>[static_cast<std::size_t>(n_records)]);
+  for_halves(n_records, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      const auto& r = st.records[i];
+      for (int k = 0; k < K; ++k) copy[i].rho[k] = r.rho[k], copy[i].step[k] = static_cast<Step>(st.step(i, k));
+      copy[i].inside = r.inside;
+    }
+  });
+  return march_on_grid<3>(st, copy.get(), seeds, o);
+}
+
+AnisotropicGridResult march_2d(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
+  const GridStencils<2> st = grid_stencils<2>(o);
+  return march_on_grid<2>(st, st.records.get(), seeds, o);
+}
+
+AnisotropicGridResult march_3d(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
+  const GridStencils<3> st = grid_stencils<3>(o);
+  return st.max_step <= std::numeric_limits<std::int16_t>::max() ? march_stepped_3d<std::int16_t>(st, seeds, o)
+                                                                 : march_stepped_3d<std::int32_t>(st, seeds, o);
 }
 
 }  // namespace
@@ -311,7 +339,7 @@ AnisotropicGridResult march_with_stencils(const std::vector<GridSeedPoint>& seed
 AnisotropicGridResult anisotropic_grid_fast_marching(const std::vector<GridSeedPoint>& seeds,
                                                      const AnisotropicGridOptions& options) {
   GEODESIA_REQUIRE(options.dim == 2 || options.dim == 3, "anisotropic marching is 2D or 3D");
-  return options.dim == 2 ? march_with_stencils<2>(seeds, options) : march_with_stencils<3>(seeds, options);
+  return options.dim == 2 ? march_2d(seeds, options) : march_3d(seeds, options);
 }
 
 }  // namespace geodesia

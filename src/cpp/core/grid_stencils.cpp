@@ -208,28 +208,26 @@ struct Reach {
   void cover(const Reach& r) { offset = std::max(offset, r.offset), step = std::max(step, r.step); }
 };
 
-// What a superbase's stencil shares over the nodes whose reduction keeps it: offsets, their
-// linear steps and bytes, how far they reach. Rebuilt only after a flip (smooth metrics: rarely).
+// What a superbase's stencil shares over the nodes whose reduction keeps it: its offsets (also
+// as bytes) and how far they reach. Rebuilt only after a flip (smooth metrics: rarely).
 template <int dim>
 struct StencilShape {
   static constexpr int K = dim == 2 ? 3 : 6;
   bool valid = false;
   int e[6][3];
-  std::int32_t step[6];
-  std::int8_t e8[3 * K];
+  std::int8_t e8[K][dim];
   Reach reach;
   void build(const int b[4][3], const std::int64_t* stride) {
     offsets<dim>(b, e);
     reach = Reach();
     for (int k = 0; k < K; ++k) {
       std::int64_t d = 0;
-      for (int a = 0; a < 3; ++a) {
+      for (int a = 0; a < dim; ++a) {
         GEODESIA_REQUIRE(std::abs(e[k][a]) < 127, "stencil offsets too long (anisotropy too strong)");
         reach.offset = std::max(reach.offset, std::abs(e[k][a]));
-        if (a < dim) d += e[k][a] * stride[a];
-        e8[3 * k + a] = static_cast<std::int8_t>(e[k][a]);
+        d += e[k][a] * stride[a];
+        e8[k][a] = static_cast<std::int8_t>(e[k][a]);
       }
-      step[k] = static_cast<std::int32_t>(d);
       reach.step = std::max(reach.step, std::abs(d));
     }
     valid = true;
@@ -237,11 +235,10 @@ struct StencilShape {
 };
 
 // Stencil i of the metric from the superbase `base` (then stencil i's, the next node's start)
-// and its shape: its weights w, stored with the shape's steps and offsets.
+// and its shape: its weights w, stored with the shape's offsets in r.
 template <int dim>
 void decompose_node(const AnisotropicGridOptions& o, const double* scale, const std::int64_t* stride, std::int64_t i,
-                    int base[4][3], StencilShape<dim>& shape, double* w, double* rho, std::int32_t* step,
-                    std::int8_t* offs) {
+                    int base[4][3], StencilShape<dim>& shape, double* w, typename GridStencils<dim>::Record& r) {
   constexpr int K = dim == 2 ? 3 : 6, dd = dim * dim;
   const double* H = o.metric + dd * i;
   GEODESIA_REQUIRE(is_symmetric<dim>(H), "metric at node " << i << " is not symmetric");
@@ -252,9 +249,8 @@ void decompose_node(const AnisotropicGridOptions& o, const double* scale, const 
   // D is SPD with H (up to rounding: the reduction is guarded)
   if (reduce_superbase<dim>(D, base, f) || !shape.valid) shape.build(base, stride);
   weights<dim>(f, w);
-  for (int k = 0; k < K; ++k) rho[K * i + k] = w[k];
-  std::memcpy(step + K * i, shape.step, K * sizeof(std::int32_t));
-  std::memcpy(offs + 3 * K * i, shape.e8, sizeof shape.e8);  // last: a char store may alias anything read above
+  for (int k = 0; k < K; ++k) r.rho[k] = w[k];
+  std::memcpy(r.e, shape.e8, sizeof shape.e8);  // last: a char store may alias anything read above
 }
 
 // The (term, sign) bits of a node at c whose neighbour c ± e_k lies inside the grid with w_k > 0
@@ -274,7 +270,7 @@ std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, cons
     for (int s = -1; s <= 1; s += 2) {
       bool in = w[k] > 0;  // & not &&: no branches
       for (int a = 0; a < dim; ++a) in = in & (c[a] + s * e[k][a] >= 0) & (c[a] + s * e[k][a] < shape[a]);
-      bits |= unsigned(in) << GridStencils::bit(k, s);
+      bits |= unsigned(in) << StencilBits::bit(k, s);
     }
   return static_cast<std::uint16_t>(bits);
 }
@@ -283,17 +279,14 @@ std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, cons
 // (term, sign) bits whose neighbour lies inside the grid with a positive weight, so the front
 // never divides an index back into coordinates; the longest offset.
 template <int dim>
-void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
+void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st) {
   constexpr int K = dim == 2 ? 3 : 6;
+  using Record = typename GridStencils<dim>::Record;
   const std::int64_t n = st.n, n_stencils = o.constant_metric ? 1 : n;
-  assign_on_huge_pages(st.rho, static_cast<std::size_t>(K * n_stencils), 0.0);
-  assign_on_huge_pages(st.step, static_cast<std::size_t>(K * n_stencils), 0);
-  assign_on_huge_pages(st.offs, static_cast<std::size_t>(K * 3 * n_stencils), std::int8_t(0));
-  assign_on_huge_pages(st.inside, static_cast<std::size_t>(n), std::uint16_t(0));
-  double* const rho = st.rho.data();
-  std::int32_t* const step = st.step.data();
-  std::int8_t* const offs = st.offs.data();
-  std::uint16_t* const inside = st.inside.data();
+  // Left uninitialised (every field is written below): no zeroing pass, and each thread takes
+  // the page faults of its own half.
+  st.records.reset(new Record[static_cast<std::size_t>(n_stencils)]);
+  Record* const records = st.records.get();
   const std::int64_t stride[3] = {st.stride[0], st.stride[1], st.stride[2]};
   const std::int64_t shape[3] = {o.shape[0], o.shape[1], o.shape[2]};
   double scale[9];  // 1 / (h_a h_b)
@@ -313,9 +306,9 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
       std::int64_t c[3] = {0, 0, 0};
       coordinates_of(begin, dim, stride, shape, c);
       for (std::int64_t i = begin; i < end; ++i, advance(dim, shape, c)) {
-        decompose_node<dim>(o, scale, stride, i, start, current, node_w, rho, step, offs);
+        decompose_node<dim>(o, scale, stride, i, start, current, node_w, records[i]);
         half_reach.cover(current.reach);
-        inside[i] = inside_bits<dim>(shape, c, node_w, current.e, current.reach.offset);
+        records[i].inside = inside_bits<dim>(shape, c, node_w, current.e, current.reach.offset);
       }
       reach[half] = half_reach;
     });
@@ -324,8 +317,11 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
     return;
   }
   StencilShape<dim> only;
-  decompose_node<dim>(o, scale, stride, 0, base, only, w, rho, step, offs);
+  decompose_node<dim>(o, scale, stride, 0, base, only, w, records[0]);
+  records[0].inside = 0;  // unused: the per-node bits below
   std::memcpy(e, only.e, sizeof e);
+  assign_on_huge_pages(st.inside, static_cast<std::size_t>(n), std::uint16_t(0));
+  std::uint16_t* const inside = st.inside.data();
   st.max_offset = only.reach.offset, st.max_step = only.reach.step;
   // One stencil: the bits whose offset stays inside, per axis, then per node their AND.
   std::vector<std::uint16_t> along[3];
@@ -335,7 +331,7 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
       unsigned bits = 0;
       for (int k = 0; k < K; ++k)
         for (int s = -1; s <= 1; s += 2)
-          bits |= unsigned(w[k] > 0 && x + s * e[k][a] >= 0 && x + s * e[k][a] < shape[a]) << GridStencils::bit(k, s);
+          bits |= unsigned(w[k] > 0 && x + s * e[k][a] >= 0 && x + s * e[k][a] < shape[a]) << StencilBits::bit(k, s);
       along[a][x] = static_cast<std::uint16_t>(bits);
     }
   }
@@ -349,7 +345,8 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils& st) {
 
 // out[y] = OR of in[y + t·stride_b] over t ∈ [−R, R] inside the grid, the +R end without the
 // bits of `drop_at_end`.
-void or_filter(const GridStencils& st, const std::int64_t* shape, const std::vector<std::uint8_t>& in,
+template <int dim>
+void or_filter(const GridStencils<dim>& st, const std::int64_t* shape, const std::vector<std::uint8_t>& in,
                std::vector<std::uint8_t>& out, int b, int R, unsigned drop_at_end) {
   const std::int64_t stride = st.stride[b];
   for_halves(st.n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
@@ -368,9 +365,10 @@ void or_filter(const GridStencils& st, const std::int64_t* shape, const std::vec
 // flags[y] ← OR of flags over the box [y − R, y + R] (one filter per axis, `scratch` of the same
 // size); with `pairs`, bit a stands for the pair (x, x + 1_a) and counts only when both ends are
 // in the box, so it is left out at the box's +R end along a.
-void spread_over_box(const GridStencils& st, const std::int64_t* shape, std::vector<std::uint8_t>& flags,
+template <int dim>
+void spread_over_box(const GridStencils<dim>& st, const std::int64_t* shape, std::vector<std::uint8_t>& flags,
                      std::vector<std::uint8_t>& scratch, int R, bool pairs) {
-  for (int b = 0; b < st.dim; ++b) {
+  for (int b = 0; b < dim; ++b) {
     or_filter(st, shape, flags, scratch, b, R, pairs ? 1u << b : 0u);
     flags.swap(scratch);
   }
@@ -383,15 +381,14 @@ void spread_over_box(const GridStencils& st, const std::int64_t* shape, std::vec
 // regions (the warm-started reduction keeps its order too), so most nodes are regular; the
 // others are flagged kIrregular in their inside bits. Returns the nodes within R of one.
 template <int dim>
-std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils& st) {
+std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils<dim>& st) {
   constexpr int K = dim == 2 ? 3 : 6;
   const std::int64_t n = st.n;
   const int R = st.max_offset;
-  const double* rho = st.rho.data();  // locals: the char stores below would reload members
-  const std::int8_t* offs = st.offs.data();
-  auto same_stencil = [rho, offs](std::int64_t x, std::int64_t y) {
-    bool same = std::memcmp(offs + 3 * K * x, offs + 3 * K * y, 3 * K) == 0;
-    for (int k = 0; k < K; ++k) same &= (rho[K * x + k] > 0) == (rho[K * y + k] > 0);
+  auto* const records = st.records.get();  // a local: the char stores below would reload members
+  auto same_stencil = [records](std::int64_t x, std::int64_t y) {
+    bool same = std::memcmp(records[x].e, records[y].e, sizeof records[x].e) == 0;
+    for (int k = 0; k < K; ++k) same &= (records[x].rho[k] > 0) == (records[y].rho[k] > 0);
     return same;
   };
   // The pairs (x, x + 1_a) whose stencils differ, as x · 4 + a, per half of the xs.
@@ -429,8 +426,8 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
           hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
         }
         for_box(lo, hi, [&](std::int64_t y) {
-          if (st.inside[y] & GridStencils::kIrregular) return;
-          st.inside[y] |= GridStencils::kIrregular;
+          if (records[y].inside & StencilBits::kIrregular) return;
+          records[y].inside |= StencilBits::kIrregular;
           irregular.push_back(y);
         });
       }
@@ -453,7 +450,7 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
   spread_over_box(st, o.shape, change, spread, R, true);
   for (std::int64_t y = 0; y < n; ++y) {
     const bool irregular = change[y] != 0;
-    if (irregular) st.inside[y] |= GridStencils::kIrregular, ++st.irregular;
+    if (irregular) records[y].inside |= StencilBits::kIrregular, ++st.irregular;
     change[y] = irregular;
   }
   spread_over_box(st, o.shape, change, spread, R, false);  // the xs that may reach an irregular node
@@ -463,7 +460,7 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
 // The irregular nodes' reverse lists, from the nodes `near` them: counted, then filled, each
 // half of the ys on its own thread (the xs reaching a half lie within the longest step of it).
 template <int dim>
-void reverse_lists(GridStencils& st, const std::vector<std::uint8_t>& near) {
+void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near) {
   constexpr int K = dim == 2 ? 3 : 6;
   const std::int64_t n = st.n;
   const std::int64_t reach = st.max_step;
@@ -483,11 +480,11 @@ void reverse_lists(GridStencils& st, const std::vector<std::uint8_t>& near) {
         for (int k = 0; k < K; ++k)
           for (int s = -1; s <= 1; s += 2) {
             const std::int64_t j = st.neighbour(i, k, s);
-            if (j < begin || j >= end || !(st.inside[j] & GridStencils::kIrregular)) continue;  // also j = -1
+            if (j < begin || j >= end || !(st.inside_bits(j) & StencilBits::kIrregular)) continue;  // also j = -1
             if (pass == 0) {
               ++st.rev_off[j + 1];
             } else {
-              st.rev_bit[cur[j]] = static_cast<std::uint8_t>(GridStencils::bit(k, s));
+              st.rev_bit[cur[j]] = static_cast<std::uint8_t>(StencilBits::bit(k, s));
               st.rev[cur[j]++] = static_cast<std::int32_t>(i);
             }
           }
@@ -496,10 +493,13 @@ void reverse_lists(GridStencils& st, const std::vector<std::uint8_t>& near) {
   }
 }
 
+}  // namespace
+
 template <int dim>
-GridStencils build(const AnisotropicGridOptions& o) {
-  GridStencils st;
-  st.dim = dim, st.K = dim == 2 ? 3 : 6, st.constant = o.constant_metric;
+GridStencils<dim> grid_stencils(const AnisotropicGridOptions& o) {
+  GEODESIA_REQUIRE(o.dim == dim, "the stencils' dimension differs from the options'");
+  GridStencils<dim> st;
+  st.constant = o.constant_metric;
   st.n = 1;
   for (int a = 0; a < dim; ++a) {
     GEODESIA_REQUIRE(o.shape[a] >= 1 && o.shape[a] < (std::int64_t(1) << 31), "grid shape is invalid");
@@ -517,11 +517,7 @@ GridStencils build(const AnisotropicGridOptions& o) {
   return st;
 }
 
-}  // namespace
-
-GridStencils grid_stencils(const AnisotropicGridOptions& options) {
-  GEODESIA_REQUIRE(options.dim == 2 || options.dim == 3, "anisotropic marching is 2D or 3D");
-  return options.dim == 2 ? build<2>(options) : build<3>(options);
-}
+template GridStencils<2> grid_stencils<2>(const AnisotropicGridOptions&);
+template GridStencils<3> grid_stencils<3>(const AnisotropicGridOptions&);
 
 }  // namespace geodesia
