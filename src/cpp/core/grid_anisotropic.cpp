@@ -259,7 +259,9 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
           if (vy < f.u) {
             const double w = record(x).rho[k];
             f.a += w, f.b += w * vy, f.g += w * vy * vy;
-            f.u = (f.b + std::sqrt(std::max(f.b * f.b - f.a * (f.g - 1), 0.0))) / f.a;
+            // 1/a beside the square root, not after it: the two long latencies overlap.
+            const double inverse_a = 1 / f.a;
+            f.u = (f.b + std::sqrt(std::max(f.b * f.b - f.a * (f.g - 1), 0.0))) * inverse_a;
             lower = f.u < -value[x] && f.u <= o.max_distance;
             if (lower) value[x] = -f.u;
           }
