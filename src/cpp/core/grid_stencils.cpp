@@ -275,11 +275,22 @@ std::uint16_t inside_bits(const std::int64_t* shape, const std::int64_t* c, cons
   return static_cast<std::uint16_t>(bits);
 }
 
+// Whether two nodes' stencils are the same for the front: offsets in the same order, the same
+// zero weights.
+template <class Record>
+bool same_stencil(const Record& x, const Record& y) {
+  bool same = std::memcmp(x.e, y.e, sizeof x.e) == 0;
+  for (std::size_t k = 0; k < sizeof x.rho / sizeof x.rho[0]; ++k) same &= (x.rho[k] > 0) == (y.rho[k] > 0);
+  return same;
+}
+
 // Per stencil (one when the metric is constant) its weights, offsets and steps; per node the
 // (term, sign) bits whose neighbour lies inside the grid with a positive weight, so the front
 // never divides an index back into coordinates; the longest offset.
+// With a varying metric, also the neighbour pairs (x, x + 1_a) whose stencils differ, as x · 4 + a
+// (compared as each node is made, while its neighbours' records are still in cache).
 template <int dim>
-void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st) {
+void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st, std::vector<std::int64_t>& changes) {
   constexpr int K = dim == 2 ? 3 : 6;
   using Record = typename GridStencils<dim>::Record;
   const std::int64_t n = st.n, n_stencils = o.constant_metric ? 1 : n;
@@ -297,23 +308,44 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st) {
   canonical_superbase<dim>(base);
   if (!o.constant_metric) {
     Reach reach[2];  // per half of the nodes
+    std::vector<std::int64_t> half_changes[2];
+    std::int64_t half_begin[2] = {0, 0}, half_end[2] = {0, 0};
     for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
       double node_w[6];
       int start[4][3];
       StencilShape<dim> current;
-      Reach half_reach;  // a local: no false sharing
+      Reach local_reach;  // locals: no false sharing
+      std::vector<std::int64_t> local_changes;
       canonical_superbase<dim>(start);
       std::int64_t c[3] = {0, 0, 0};
       coordinates_of(begin, dim, stride, shape, c);
       for (std::int64_t i = begin; i < end; ++i, advance(dim, shape, c)) {
         decompose_node<dim>(o, scale, stride, i, start, current, node_w, records[i]);
-        half_reach.cover(current.reach);
+        local_reach.cover(current.reach);
         records[i].inside = inside_bits<dim>(shape, c, node_w, current.e, current.reach.offset);
+        for (int a = 0; a < dim; ++a) {  // pairs with a node of the other half: after the join
+          const std::int64_t x = i - stride[a];
+          if (c[a] > 0 && x >= begin && !same_stencil(records[x], records[i])) local_changes.push_back(4 * x + a);
+        }
       }
-      reach[half] = half_reach;
+      reach[half] = local_reach, half_changes[half] = std::move(local_changes);
+      half_begin[half] = begin, half_end[half] = end;
     });
     reach[0].cover(reach[1]);
     st.max_offset = reach[0].offset, st.max_step = reach[0].step;
+    changes = std::move(half_changes[0]);
+    changes.insert(changes.end(), half_changes[1].begin(), half_changes[1].end());
+    for (int half = 0; half < 2; ++half) {
+      const std::int64_t begin = half_begin[half], last = std::min(half_end[half], begin + stride[0]);
+      if (begin == 0) continue;
+      std::int64_t c[3] = {0, 0, 0};
+      coordinates_of(begin, dim, stride, shape, c);
+      for (std::int64_t i = begin; i < last; ++i, advance(dim, shape, c))
+        for (int a = 0; a < dim; ++a) {
+          const std::int64_t x = i - stride[a];
+          if (c[a] > 0 && x < begin && !same_stencil(records[x], records[i])) changes.push_back(4 * x + a);
+        }
+    }
     return;
   }
   StencilShape<dim> only;
@@ -381,28 +413,14 @@ void spread_over_box(const GridStencils<dim>& st, const std::int64_t* shape, std
 // regions (the warm-started reduction keeps its order too), so most nodes are regular; the
 // others are flagged kIrregular in their inside bits. Returns the nodes within R of one.
 template <int dim>
-std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils<dim>& st) {
-  constexpr int K = dim == 2 ? 3 : 6;
+std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils<dim>& st,
+                                         const std::vector<std::int64_t>& changes) {
   const std::int64_t n = st.n;
   const int R = st.max_offset;
   auto* const records = st.records.get();  // a local: the char stores below would reload members
-  auto same_stencil = [records](std::int64_t x, std::int64_t y) {
-    bool same = std::memcmp(records[x].e, records[y].e, sizeof records[x].e) == 0;
-    for (int k = 0; k < K; ++k) same &= (records[x].rho[k] > 0) == (records[y].rho[k] > 0);
-    return same;
-  };
-  // The pairs (x, x + 1_a) whose stencils differ, as x · 4 + a, per half of the xs.
-  std::vector<std::int64_t> changes[2];
   std::vector<std::uint8_t> near(static_cast<std::size_t>(n), 0);
   if (R == 0) return near;  // every offset 0: no neighbours at all
-  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
-    std::int64_t c[3] = {0, 0, 0};
-    coordinates_of(begin, dim, st.stride, o.shape, c);
-    for (std::int64_t x = begin; x < end; ++x, advance(dim, o.shape, c))
-      for (int a = 0; a < dim; ++a)
-        if (c[a] + 1 < o.shape[a] && !same_stencil(x, x + st.stride[a])) changes[half].push_back(4 * x + a);
-  });
-  const std::int64_t n_changes = static_cast<std::int64_t>(changes[0].size() + changes[1].size());
+  const std::int64_t n_changes = static_cast<std::int64_t>(changes.size());
   // y is irregular when a differing pair lies inside [y − R, y + R]; an x may reach an irregular
   // node when it lies within R of one. Few pairs (smooth metrics): mark those boxes directly;
   // many: two separable OR filters per axis over the whole grid.
@@ -415,22 +433,21 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
         for (std::int64_t i1 = lo[1]; i1 <= hi[1]; ++i1)
           for (std::int64_t i2 = lo[2]; i2 <= hi[2]; ++i2) mark(i0 * st.stride[0] + i1 * st.stride[1] + i2 * st.stride[2]);
     };
-    for (const auto& list : changes)
-      for (std::int64_t code : list) {
-        const std::int64_t x = code / 4;
-        const int along = static_cast<int>(code % 4);
-        std::int64_t c[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-        coordinates_of(x, dim, st.stride, o.shape, c);
-        for (int a = 0; a < dim; ++a) {  // the ys within R of both x and x + 1_along
-          lo[a] = std::max<std::int64_t>(0, c[a] + (a == along) - R);
-          hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
-        }
-        for_box(lo, hi, [&](std::int64_t y) {
-          if (records[y].inside & StencilBits::kIrregular) return;
-          records[y].inside |= StencilBits::kIrregular;
-          irregular.push_back(y);
-        });
+    for (std::int64_t code : changes) {
+      const std::int64_t x = code / 4;
+      const int along = static_cast<int>(code % 4);
+      std::int64_t c[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+      coordinates_of(x, dim, st.stride, o.shape, c);
+      for (int a = 0; a < dim; ++a) {  // the ys within R of both x and x + 1_along
+        lo[a] = std::max<std::int64_t>(0, c[a] + (a == along) - R);
+        hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
       }
+      for_box(lo, hi, [&](std::int64_t y) {
+        if (records[y].inside & StencilBits::kIrregular) return;
+        records[y].inside |= StencilBits::kIrregular;
+        irregular.push_back(y);
+      });
+    }
     st.irregular = static_cast<std::int64_t>(irregular.size());
     for (std::int64_t y : irregular) {
       std::int64_t c[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -445,8 +462,7 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
   // flags the irregular nodes, and spread again, the nodes within R of one.
   std::vector<std::uint8_t>& change = near;
   std::vector<std::uint8_t> spread(static_cast<std::size_t>(n));
-  for (const auto& list : changes)
-    for (std::int64_t code : list) change[code / 4] |= std::uint8_t(1u << (code % 4));
+  for (std::int64_t code : changes) change[code / 4] |= std::uint8_t(1u << (code % 4));
   spread_over_box(st, o.shape, change, spread, R, true);
   for (std::int64_t y = 0; y < n; ++y) {
     const bool irregular = change[y] != 0;
@@ -509,9 +525,10 @@ GridStencils<dim> grid_stencils(const AnisotropicGridOptions& o) {
   }
   GEODESIA_REQUIRE(o.metric != nullptr, "a metric is required");
   for (int a = dim - 2; a >= 0; --a) st.stride[a] = st.stride[a + 1] * o.shape[a + 1];
-  decompose_nodes<dim>(o, st);
+  std::vector<std::int64_t> changes;
+  decompose_nodes<dim>(o, st, changes);
   if (!o.constant_metric) {
-    const std::vector<std::uint8_t> near = mark_irregular<dim>(o, st);
+    const std::vector<std::uint8_t> near = mark_irregular<dim>(o, st, changes);
     if (st.irregular > 0) reverse_lists<dim>(st, near);
   }
   return st;
