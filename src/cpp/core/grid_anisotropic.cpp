@@ -296,10 +296,15 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
     }
   };
   march();
-  if (!track_labels && !seeds.empty())
-    for (std::int64_t i = 0; i < n; ++i) r.label[i] = slot[i] == kAccepted ? seeds.front().label : -1;
-  for (std::int64_t i = 0; i < n; ++i)
-    if (slot[i] != kAccepted || value[i] > o.max_distance) value[i] = kInf, r.label[i] = -1;
+  // Unreached (or beyond max_distance): inf and no label; one label: filled here (two threads).
+  const std::int32_t only_label = seeds.empty() ? -1 : seeds.front().label;
+  for_halves(n, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      const bool reached = slot[i] == kAccepted && value[i] <= o.max_distance;
+      if (!track_labels) r.label[i] = reached ? only_label : -1;
+      if (!reached) value[i] = kInf, r.label[i] = -1;
+    }
+  });
   r.distance = std::move(value);
   return r;
 }

@@ -168,9 +168,14 @@ namespace {
 template <int dim>
 BadTensor first_bad_tensor_of(const double* H, std::int64_t n) {
   constexpr int dd = dim * dim;
-  bool all_ok = true;  // the common case in one branch-free pass; the ordered search only after
-  for (std::int64_t i = 0; i < n; ++i) all_ok &= is_symmetric<dim>(H + dd * i) & is_spd<dim>(H + dd * i);
-  if (all_ok) return {0, -1};
+  // The common case in one branch-free pass (each thread over half), the ordered search only after.
+  bool half_ok[2] = {true, true};
+  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+    bool ok = true;
+    for (std::int64_t i = begin; i < end; ++i) ok &= is_symmetric<dim>(H + dd * i) & is_spd<dim>(H + dd * i);
+    half_ok[half] = ok;
+  });
+  if (half_ok[0] && half_ok[1]) return {0, -1};
   for (std::int64_t i = 0; i < n; ++i)
     if (!is_finite<dim>(H + dd * i) || !is_symmetric<dim>(H + dd * i)) return {1, i};
   for (std::int64_t i = 0; i < n; ++i)
@@ -414,7 +419,7 @@ void spread_over_box(const GridStencils<dim>& st, const std::int64_t* shape, std
 // others are flagged kIrregular in their inside bits. Returns the nodes within R of one.
 template <int dim>
 std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils<dim>& st,
-                                         const std::vector<std::int64_t>& changes) {
+                                         const std::vector<std::int64_t>& changes, std::vector<std::int64_t>& near_list) {
   const std::int64_t n = st.n;
   const int R = st.max_offset;
   auto* const records = st.records.get();  // a local: the char stores below would reload members
@@ -454,8 +459,11 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
       coordinates_of(y, dim, st.stride, o.shape, c);
       for (int a = 0; a < dim; ++a)
         lo[a] = std::max<std::int64_t>(0, c[a] - R), hi[a] = std::min<std::int64_t>(o.shape[a] - 1, c[a] + R);
-      for_box(lo, hi, [&](std::int64_t x) { near[x] = 1; });
+      for_box(lo, hi, [&](std::int64_t x) {
+        if (!near[x]) near[x] = 1, near_list.push_back(x);
+      });
     }
+    std::sort(near_list.begin(), near_list.end());
     return near;
   }
   // Bit a of change[x]: x and x + 1_a differ; spread over the pairs inside [y − R, y + R], it
@@ -473,10 +481,13 @@ std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridSt
   return change;
 }
 
-// The irregular nodes' reverse lists, from the nodes `near` them: counted, then filled, each
-// half of the ys on its own thread (the xs reaching a half lie within the longest step of it).
+// The irregular nodes' reverse lists, from the nodes `near` them: counted, then filled. From
+// `near_list` (the near nodes in increasing order) when it was made, else by scanning `near`,
+// each half of the ys on its own thread (the xs reaching a half lie within the longest step of
+// it); the lists come out the same either way.
 template <int dim>
-void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near) {
+void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near,
+                   const std::vector<std::int64_t>& near_list) {
   constexpr int K = dim == 2 ? 3 : 6;
   const std::int64_t n = st.n;
   const std::int64_t reach = st.max_step;
@@ -489,22 +500,28 @@ void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near)
       assign_on_huge_pages(st.rev_bit, static_cast<std::size_t>(st.rev_off[n]), std::uint8_t(0));
       cur.assign(st.rev_off.begin(), st.rev_off.end() - 1);
     }
+    // The irregular ys in [begin, end) that near node i reaches: counted or listed.
+    auto reach_from = [&](std::int64_t i, std::int64_t begin, std::int64_t end) {
+      for (int k = 0; k < K; ++k)
+        for (int s = -1; s <= 1; s += 2) {
+          const std::int64_t j = st.neighbour(i, k, s);
+          if (j < begin || j >= end || !(st.inside_bits(j) & StencilBits::kIrregular)) continue;  // also j = -1
+          if (pass == 0) {
+            ++st.rev_off[j + 1];
+          } else {
+            st.rev_bit[cur[j]] = static_cast<std::uint8_t>(StencilBits::bit(k, s));
+            st.rev[cur[j]++] = static_cast<std::int32_t>(i);
+          }
+        }
+    };
+    if (!near_list.empty()) {
+      for (std::int64_t i : near_list) reach_from(i, 0, n);
+      continue;
+    }
     for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
       const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
-      for (std::int64_t i = first; i < last; ++i) {
-        if (!near[i]) continue;
-        for (int k = 0; k < K; ++k)
-          for (int s = -1; s <= 1; s += 2) {
-            const std::int64_t j = st.neighbour(i, k, s);
-            if (j < begin || j >= end || !(st.inside_bits(j) & StencilBits::kIrregular)) continue;  // also j = -1
-            if (pass == 0) {
-              ++st.rev_off[j + 1];
-            } else {
-              st.rev_bit[cur[j]] = static_cast<std::uint8_t>(StencilBits::bit(k, s));
-              st.rev[cur[j]++] = static_cast<std::int32_t>(i);
-            }
-          }
-      }
+      for (std::int64_t i = first; i < last; ++i)
+        if (near[i]) reach_from(i, begin, end);
     });
   }
 }
@@ -528,8 +545,9 @@ GridStencils<dim> grid_stencils(const AnisotropicGridOptions& o) {
   std::vector<std::int64_t> changes;
   decompose_nodes<dim>(o, st, changes);
   if (!o.constant_metric) {
-    const std::vector<std::uint8_t> near = mark_irregular<dim>(o, st, changes);
-    if (st.irregular > 0) reverse_lists<dim>(st, near);
+    std::vector<std::int64_t> near_list;
+    const std::vector<std::uint8_t> near = mark_irregular<dim>(o, st, changes, near_list);
+    if (st.irregular > 0) reverse_lists<dim>(st, near, near_list);
   }
   return st;
 }
