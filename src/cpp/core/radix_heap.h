@@ -40,7 +40,8 @@ struct RadixEntry<Id, true> {
 };
 
 // DigitBits: wider digits mean fewer moves per entry but more buckets to scan (8 suits grid
-// fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows).
+// fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows; 12,
+// not a divisor of 64, the Riemannian grid front: its top level is partial).
 // ReleaseSpread: see `refill`.
 template <class Id, bool KeepKeys = false, int DigitBits = 4, bool ReleaseSpread = false>
 class RadixHeap {
@@ -93,7 +94,8 @@ class RadixHeap {
  private:
   using Entry = RadixEntry<Id, KeepKeys>;
   static constexpr int kDigitBits = DigitBits;
-  static constexpr int kBuckets = 1 + (64 / kDigitBits << kDigitBits);  // 257 for 4-bit digits
+  static constexpr int kLevels = (64 + kDigitBits - 1) / kDigitBits;  // the top one may be partial
+  static constexpr int kBuckets = 1 + (kLevels << kDigitBits);          // 257 for 4-bit digits
   static constexpr int kWords = (kBuckets + 63) / 64;
 
   std::uint64_t quantize(double key) const {
