@@ -134,10 +134,7 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
   constexpr std::int32_t kFar = -1, kAccepted = -2, kFrozen = -3;
   std::vector<std::int32_t> slot;
   assign_on_huge_pages(slot, static_cast<std::size_t>(n), kFar);
-  // Stale entries are skipped when they come out. 12-bit digits: an entry moves about 4 times
-  // instead of 6 (crossover A/B 0.91-0.96 at 512² against 8-bit ones, which suit the isotropic
-  // marcher: 12 bits made it 34-47 % slower).
-  RadixHeap<std::int32_t, false, 12> heap;
+  RadixHeap<std::int32_t, false, 8> heap;  // stale entries are skipped when they come out
   auto hnorm = [&](std::int64_t i, const double* v) {  // ‖v‖ in H at node i (physical units)
     const double* H = tensor(i);
     double s = 0;

@@ -40,8 +40,9 @@ struct RadixEntry<Id, true> {
 };
 
 // DigitBits: wider digits mean fewer moves per entry but more buckets to scan (8 suits grid
-// fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows; 12,
-// not a divisor of 64, the Riemannian grid front: its top level is partial).
+// fronts, where each entry otherwise moves ~3.5 times; 4 suits the exact solver's windows). A
+// width that does not divide 64 gets a partial top level. Wider is not faster for the grid
+// fronts: 12 bits made both marchers 35-55 % slower (each refill scans 6 times the words).
 // ReleaseSpread: see `refill`.
 template <class Id, bool KeepKeys = false, int DigitBits = 4, bool ReleaseSpread = false>
 class RadixHeap {
