@@ -277,13 +277,16 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
       slot[y] = kAccepted;
       ++r.accepted;
       if (!is_target.empty() && is_target[y] && --targets_left == 0) break;
-      if (!o.constant_metric)  // the per-node lines the front needs next, a few cells ahead
-        for (int a = 0; a < dim; ++a)
-          for (int sgn = -1; sgn <= 1; sgn += 2) {
-            const std::int64_t z = y + sgn * kAhead * stride[a];
-            if (z < 0 || z >= n) continue;
-            __builtin_prefetch(&node[z]);
-          }
+      // What the front reads next, a few cells ahead: the stencil records (varying metrics), the
+      // values and the states (their lines too: ~3 % at 512², single-build runs alternating).
+      for (int a = 0; a < dim; ++a)
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+          const std::int64_t z = y + sgn * kAhead * stride[a];
+          if (z < 0 || z >= n) continue;
+          if (!constant) __builtin_prefetch(&node[z]);
+          __builtin_prefetch(&value[z]);
+          __builtin_prefetch(&slot[z]);
+        }
       if (!(inside_bits(y) & kIrregular)) {  // the nodes reaching y: y's own stencil, reversed
         for (int k = 0; k < T; ++k)
           for (int s = -1; s <= 1; s += 2) {
