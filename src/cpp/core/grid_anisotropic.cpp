@@ -18,8 +18,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // 3D: the front's copy of a node's stencil with its offsets as linear steps — 16-bit when every
-// step fits, so 64 bytes, one line (the set-up's records hold offsets: 72 bytes, two lines; 18 %
-// slower to march). 2D reads the set-up's 32-byte records directly.
+// step fits, so 64 bytes, one line (the set-up's records hold offsets: 72 bytes, two lines; they
+// marched 1.18× slower in a crossover A/B). 2D reads the set-up's 32-byte records directly.
 template <int K, class Step>
 struct alignas(8) SteppedRecord {
   double rho[K];
