@@ -416,7 +416,9 @@ void spread_over_box(const GridStencils<dim>& st, const std::int64_t* shape, std
 // R shares its stencil (offsets in the same order, the same zero weights), since the nodes
 // reaching it are then exactly y ∓ e_k(y). Smooth metrics share their superbase over wide
 // regions (the warm-started reduction keeps its order too), so most nodes are regular; the
-// others are flagged kIrregular in their inside bits. Returns the nodes within R of one.
+// others are flagged kIrregular in their inside bits. From `changes`, the differing neighbour
+// pairs (x · 4 + a); returns the nodes within R of an irregular one, and lists them in
+// `near_list` (increasing) when they were found from boxes.
 template <int dim>
 std::vector<std::uint8_t> mark_irregular(const AnisotropicGridOptions& o, GridStencils<dim>& st,
                                          const std::vector<std::int64_t>& changes, std::vector<std::int64_t>& near_list) {
