@@ -98,6 +98,9 @@ def random_field(shape, seed: int = 0) -> np.ndarray:
     (random_field((16, 18)), (8, 9)),
     (piecewise((9, 10, 8), 0), (2, 5, 4)),
     (random_field((7, 8, 6), 1), (3, 4, 2)),
+    # 33,124 nodes: the set-up runs on two threads, and the seam lies on the rows where their
+    # halves meet (differing neighbour pairs across the halves are found after the join).
+    (piecewise((182, 182), 0), (60, 100)),
 ])
 def test_riemannian_marching_equals_the_plain_scheme(H, seed):
     ref = reference_riemannian(H, seed)
