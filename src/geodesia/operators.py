@@ -24,7 +24,7 @@ from .mesh import TriangleMesh
 
 __all__ = [
     "Triangulation", "mesh_arrays", "intrinsic_triangulation", "face_areas", "cotangents",
-    "cotan_laplacian", "mass_matrix", "scaled_plus_diagonal", "hat_gradients", "gradient", "divergence", "laplacian",
+    "cotan_laplacian", "lumped_mass", "mass_matrix", "scaled_plus_diagonal", "hat_gradients", "gradient", "divergence", "laplacian",
     "face_layout",
 ]
 
@@ -155,6 +155,14 @@ def _definite_shift(L: sp.spmatrix, mass: np.ndarray) -> float:
     return 1e-10 * float(L.diagonal().mean()) / max(float(np.mean(mass)), 1e-300)
 
 
+def lumped_mass(faces: np.ndarray, face_area: np.ndarray, n_vertices: int) -> np.ndarray:
+    """(n,) the lumped mass matrix's diagonal: a third of each incident face's area (``face_area``,
+    per face, already weighted)."""
+    faces = np.asarray(faces)
+    return np.bincount(faces.ravel(), weights=np.repeat(np.asarray(face_area, dtype=np.float64) / 3, 3),
+                       minlength=int(n_vertices))
+
+
 def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: str = "lumped",
                 weight: float = 1.0) -> sp.csr_matrix:
     """(n, n) mass matrix: ``"lumped"`` (diagonal, a third of each incident area) or ``"consistent"``
@@ -163,8 +171,7 @@ def mass_matrix(faces: np.ndarray, lengths: np.ndarray, n_vertices: int, kind: s
     area = weight * face_areas(lengths)
     n = int(n_vertices)
     if kind == "lumped":
-        diag = np.bincount(faces.ravel(), weights=np.repeat(area / 3, 3), minlength=n)
-        return sp.diags(diag).tocsr()
+        return sp.diags(lumped_mass(faces, area, n)).tocsr()
     if kind == "consistent":
         rows = np.repeat(faces, 3, axis=1).ravel()
         cols = np.tile(faces, (1, 3)).ravel()

@@ -12,6 +12,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .. import operators
 from ..errors import InputError
 from ..mesh import TriangleMesh
 from ._solvers import make_solver
@@ -61,7 +62,7 @@ def eccentricity(mesh: TriangleMesh, *, n_samples: int = 64, alpha: float | None
     if alpha is None:
         values = lower
     else:
-        area = np.bincount(mesh.faces.ravel(), weights=np.repeat(mesh.face_areas / 3, 3), minlength=mesh.n_vertices)
+        area = operators.lumped_mass(mesh.faces, mesh.face_areas, mesh.n_vertices)
         cell_area = np.bincount(np.maximum(fps.labels, 0), weights=np.where(fps.labels >= 0, area, 0),
                                 minlength=len(fps.samples))
         powered = np.where(np.isfinite(fields), fields, 0.0) ** alpha

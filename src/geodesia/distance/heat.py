@@ -116,9 +116,7 @@ class HeatSolver:
         self._faces = np.ascontiguousarray(faces, dtype=np.int64)
         self._hat_gradients = np.ascontiguousarray(operators.hat_gradients(tri.lengths))
         self._face_weight = np.ascontiguousarray(tri.weight * operators.face_areas(tri.lengths))
-        # The lumped mass matrix's diagonal (a third of each incident face's weighted area),
-        # without building the matrix.
-        mass = np.bincount(self._faces.ravel(), weights=np.repeat(self._face_weight / 3, 3), minlength=n)
+        mass = operators.lumped_mass(self._faces, self._face_weight, n)  # without building the matrix
         heat = operators.scaled_plus_diagonal(L, self.t, mass)  # M + tL
         on_boundary = np.asarray(mesh.is_boundary_vertex)[self._active]
         self.boundary = boundary if on_boundary.any() else "neumann"

@@ -103,8 +103,8 @@ class RegularizedSolver:
         self._area = np.repeat(face_weight, 2)  # per gradient row
         self._D = operators.divergence(faces, tri.lengths, n, tri.weight)    # Gᵀ A
         L = operators.cotan_laplacian(faces, tri.lengths, n, tri.weight)
-        M = operators.mass_matrix(faces, tri.lengths, n, weight=tri.weight)
-        self._vertex_area = M.diagonal()
+        self._vertex_area = operators.lumped_mass(faces, face_weight, n)
+        M = sp.diags(self._vertex_area).tocsr()
         # The ADMM z/y step runs fused in C++ (the same per-face frames as G), on the faces sorted
         # by their lowest vertex: the pass gathers and scatters by vertex, and memory is its cost
         # (20 % faster on armadillo, and it evicts less of the factor the next solve reads).
