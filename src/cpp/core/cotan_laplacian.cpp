@@ -3,21 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plane_geometry.h"
 #include "require.h"
 
 namespace geodesia {
-namespace {
-
-// Kahan's stable Heron formula (as operators.face_areas): 0 when the triangle inequality fails.
-double face_area(double l0, double l1, double l2) {
-  const double low = std::min(l0, l1), high = std::max(l0, l1);  // a sorting network: a ≥ b ≥ c
-  const double c = std::min(low, l2), mid = std::max(low, l2);
-  const double b = std::min(high, mid), a = std::max(high, mid);
-  const double prod = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
-  return 0.25 * std::sqrt(std::max(prod, 0.0));
-}
-
-}  // namespace
 
 template <class Index>
 CsrMatrix<Index> cotan_laplacian(const std::int64_t* faces, std::int64_t n_faces, const double* lengths,
@@ -35,7 +24,7 @@ CsrMatrix<Index> cotan_laplacian(const std::int64_t* faces, std::int64_t n_faces
   std::vector<std::int64_t> start(static_cast<std::size_t>(n) + 1, 0);  // row sizes, then offsets
   for (std::int64_t f = 0; f < n_faces; ++f) {
     const double* l = lengths + 3 * f;
-    const double area = face_area(l[0], l[1], l[2]);
+    const double area = 0.25 * four_areas(l[0], l[1], l[2]);  // as operators.face_areas
     for (int i = 0; i < 3; ++i) {
       const std::int64_t a = faces[3 * f + i], b = faces[3 * f + (i + 1) % 3];
       if (a == b) continue;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <deque>
 
+#include "plane_geometry.h"
 #include "require.h"
 
 namespace geodesia {
@@ -20,13 +21,7 @@ void check_lengths(const MeshConnectivity& mesh, const double* lengths, std::int
 
 // Cotangent of the corner opposite side c in a triangle with sides a, b, c.
 inline double cot_opposite(double a, double b, double c) {
-  // 16 A² by Kahan's stable Heron formula, with the sides sorted x ≥ y ≥ z.
-  double x = a, y = b, z = c;
-  if (x < y) std::swap(x, y);
-  if (y < z) std::swap(y, z);
-  if (x < y) std::swap(x, y);
-  const double s16 = (x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z));
-  const double area4 = std::sqrt(std::max(s16, 0.0));  // 4 A
+  const double area4 = four_areas(a, b, c);
   if (!(area4 > 0)) return std::nan("");
   return (a * a + b * b - c * c) / area4;
 }

@@ -18,6 +18,16 @@ inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 // hypot's careful scaling made it a sixth of the exact solver's time.
 inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
+// 4 × the area of a triangle with sides a, b, c by Kahan's stable Heron formula (the sides sorted
+// x ≥ y ≥ z); 0 when the triangle inequality fails.
+inline double four_areas(double a, double b, double c) {
+  const double low = std::min(a, b), high = std::max(a, b);  // a sorting network
+  const double z = std::min(low, c), mid = std::max(low, c);
+  const double y = std::min(high, mid), x = std::max(high, mid);
+  const double s16 = (x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z));
+  return std::sqrt(std::max(s16, 0.0));
+}
+
 // Third corner of a triangle on the left of the directed segment p -> r, at distances
 // dp from p and dr from r (law of cosines in the frame of p -> r).
 inline Vec2 place_left(Vec2 p, Vec2 r, double dp, double dr) {
