@@ -26,14 +26,13 @@ struct alignas(8) SteppedRecord {
   Step step[K];
   std::uint16_t inside;
 };
-template <int K, class Step>
+template <int dim, int K, class Step>
 std::int64_t record_step(const SteppedRecord<K, Step>& r, int k, std::int64_t, std::int64_t) {
   return r.step[k];
 }
-template <class Record>
-std::int64_t record_step(const Record& r, int k, std::int64_t s0, std::int64_t s1) {  // from offsets
-  const std::int8_t* e = r.e[k];
-  return sizeof(r.e[k]) == 2 ? e[0] * s0 + e[1] : e[0] * s0 + e[1] * s1 + e[sizeof(r.e[k]) - 1];
+template <int dim>  // the set-up's own records: from the offsets
+std::int64_t record_step(const typename GridStencils<dim>::Record& r, int k, std::int64_t s0, std::int64_t s1) {
+  return GridStencils<dim>::linear_step(r.e[k], s0, s1);
 }
 
 template <int dim, class Record>
@@ -62,7 +61,7 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
   // e_k as a linear step (in 2D from the record's offsets, a multiply-add a neighbour: cheaper
   // than the bytes a node it would take to store them).
   auto step_of = [&](const Record& rx, int k) -> std::int64_t {
-    return constant ? constant_step[k] : record_step(rx, k, s0, s1);
+    return constant ? constant_step[k] : record_step<dim>(rx, k, s0, s1);
   };
   auto neighbour = [&](std::int64_t x, int k, int sign) -> std::int64_t {
     if (!(inside_bits(x) >> bit(k, sign) & 1)) return -1;

@@ -312,6 +312,14 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st, std
   int e[6][3], base[4][3];
   canonical_superbase<dim>(base);
   if (!o.constant_metric) {
+    // Node i's pairs with the nodes before it along each axis, whose partner x lies in [lo, hi).
+    auto differing_pairs = [&](std::int64_t i, const std::int64_t* c, std::int64_t lo, std::int64_t hi,
+                               std::vector<std::int64_t>& out) {
+      for (int a = 0; a < dim; ++a) {
+        const std::int64_t x = i - stride[a];
+        if (c[a] > 0 && x >= lo && x < hi && !same_stencil(records[x], records[i])) out.push_back(4 * x + a);
+      }
+    };
     Reach reach[2];  // per half of the nodes
     std::vector<std::int64_t> half_changes[2];
     std::int64_t half_begin[2] = {0, 0}, half_end[2] = {0, 0};
@@ -328,10 +336,7 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st, std
         decompose_node<dim>(o, scale, stride, i, start, current, node_w, records[i]);
         local_reach.cover(current.reach);
         records[i].inside = inside_bits<dim>(shape, c, node_w, current.e, current.reach.offset);
-        for (int a = 0; a < dim; ++a) {  // pairs with a node of the other half: after the join
-          const std::int64_t x = i - stride[a];
-          if (c[a] > 0 && x >= begin && !same_stencil(records[x], records[i])) local_changes.push_back(4 * x + a);
-        }
+        differing_pairs(i, c, begin, i, local_changes);  // with the other half's nodes: after the join
       }
       reach[half] = local_reach, half_changes[half] = std::move(local_changes);
       half_begin[half] = begin, half_end[half] = end;
@@ -345,11 +350,7 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st, std
       if (begin == 0) continue;
       std::int64_t c[3] = {0, 0, 0};
       coordinates_of(begin, dim, stride, shape, c);
-      for (std::int64_t i = begin; i < last; ++i, advance(dim, shape, c))
-        for (int a = 0; a < dim; ++a) {
-          const std::int64_t x = i - stride[a];
-          if (c[a] > 0 && x < begin && !same_stencil(records[x], records[i])) changes.push_back(4 * x + a);
-        }
+      for (std::int64_t i = begin; i < last; ++i, advance(dim, shape, c)) differing_pairs(i, c, 0, begin, changes);
     }
     return;
   }

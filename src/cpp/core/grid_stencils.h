@@ -30,6 +30,10 @@ struct GridStencils {
     std::int8_t e[K][dim];
     std::uint16_t inside;
   };
+  // An offset as a linear index step (row-major: the last axis has stride 1; s0, s1 the others).
+  static std::int64_t linear_step(const std::int8_t* e, std::int64_t s0, std::int64_t s1) {
+    return dim == 2 ? e[0] * s0 + e[1] : e[0] * s0 + e[1] * s1 + e[dim - 1];
+  }
 
   std::int64_t n = 0, stride[3] = {1, 1, 1};
   bool constant = false;                // one stencil serves every node
@@ -45,13 +49,7 @@ struct GridStencils {
 
   const Record& record(std::int64_t x) const { return records[constant ? 0 : x]; }
   unsigned inside_bits(std::int64_t x) const { return constant ? inside[x] : records[x].inside; }
-  // e_k as a linear index step (row-major: the last axis has stride 1).
-  std::int64_t step(std::int64_t x, int k) const {
-    const std::int8_t* e = record(x).e[k];
-    std::int64_t d = e[dim - 1];
-    for (int a = 0; a < dim - 1; ++a) d += e[a] * stride[a];
-    return d;
-  }
+  std::int64_t step(std::int64_t x, int k) const { return linear_step(record(x).e[k], stride[0], stride[1]); }
   // The node at x + sign · e_k, or -1 outside the grid (or for a zero-weight term).
   std::int64_t neighbour(std::int64_t x, int k, int sign) const {
     if (!(inside_bits(x) >> StencilBits::bit(k, sign) & 1)) return -1;
