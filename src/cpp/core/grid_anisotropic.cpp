@@ -300,7 +300,7 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
   march();
   // Unreached (or beyond max_distance): inf and no label; one label: filled here (two threads).
   const std::int32_t only_label = seeds.empty() ? -1 : seeds.front().label;
-  for_halves(n, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
+  for_halves(n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
     for (std::int64_t i = begin; i < end; ++i) {
       const bool reached = slot[i] == kAccepted && value[i] <= o.max_distance;
       if (!track_labels) r.label[i] = reached ? only_label : -1;
@@ -322,7 +322,7 @@ AnisotropicGridResult march_stepped_3d(const GridStencils<3>& st, const std::vec
   const std::int64_t n_records = st.constant ? 1 : st.n;
   // Left uninitialised (no zeroing pass) and filled on two threads, which also take its page faults.
   std::unique_ptr<SteppedRecord<K, Step>[]> copy(new SteppedRecord<K, Step>[static_cast<std::size_t>(n_records)]);
-  for_halves(n_records, std::int64_t(1) << 15, [&](std::int64_t begin, std::int64_t end, int) {
+  for_halves(n_records, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
     for (std::int64_t i = begin; i < end; ++i) {
       const auto& r = st.records[i];
       for (int k = 0; k < K; ++k) copy[i].rho[k] = r.rho[k], copy[i].step[k] = static_cast<Step>(st.step(i, k));

@@ -12,7 +12,6 @@
 namespace geodesia {
 namespace {
 
-constexpr std::int64_t kParallelNodes = 1 << 15;  // set-up loops this long run on two threads
 
 // The tensor checks, without early exits (the boundary's pass over a whole field vectorises).
 template <int dim>
@@ -170,7 +169,7 @@ BadTensor first_bad_tensor_of(const double* H, std::int64_t n) {
   constexpr int dd = dim * dim;
   // The common case in one branch-free pass (each thread over half), the ordered search only after.
   bool half_ok[2] = {true, true};
-  for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+  for_halves(n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
     bool ok = true;
     for (std::int64_t i = begin; i < end; ++i) ok &= is_symmetric<dim>(H + dd * i) & is_spd<dim>(H + dd * i);
     half_ok[half] = ok;
@@ -323,7 +322,7 @@ void decompose_nodes(const AnisotropicGridOptions& o, GridStencils<dim>& st, std
     Reach reach[2];  // per half of the nodes
     std::vector<std::int64_t> half_changes[2];
     std::int64_t half_begin[2] = {0, 0}, half_end[2] = {0, 0};
-    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+    for_halves(n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
       double node_w[6];
       int start[4][3];
       StencilShape<dim> current;
@@ -387,7 +386,7 @@ template <int dim>
 void or_filter(const GridStencils<dim>& st, const std::int64_t* shape, const std::vector<std::uint8_t>& in,
                std::vector<std::uint8_t>& out, int b, int R, unsigned drop_at_end) {
   const std::int64_t stride = st.stride[b];
-  for_halves(st.n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+  for_halves(st.n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
     // y's coordinate b, and how far y is into its run of `stride` nodes with that coordinate
     std::int64_t cb = (begin / stride) % shape[b], run = begin % stride;
     for (std::int64_t y = begin; y < end; ++y) {
@@ -521,7 +520,7 @@ void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near,
       for (std::int64_t i : near_list) reach_from(i, 0, n);
       continue;
     }
-    for_halves(n, kParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
+    for_halves(n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int) {
       const std::int64_t first = std::max<std::int64_t>(0, begin - reach), last = std::min(n, end + reach);
       for (std::int64_t i = first; i < last; ++i)
         if (near[i]) reach_from(i, begin, end);

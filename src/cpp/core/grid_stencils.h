@@ -11,6 +11,9 @@
 
 namespace geodesia {
 
+// Per-node passes over grids this large (set-up, copies, the result pass) run on two threads.
+constexpr std::int64_t kGridParallelNodes = std::int64_t(1) << 15;
+
 // The (term, sign) bits of a node (bit(k, s) when x + s·e_k is in the grid and ρ_k > 0: 2K ≤ 12
 // bits) and, above them, kIrregular for a node whose neighbourhood mixes stencils: it has a
 // reverse list. Every other node is reached by its own stencil reversed.
