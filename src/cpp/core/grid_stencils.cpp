@@ -12,7 +12,6 @@
 namespace geodesia {
 namespace {
 
-
 // The tensor checks, without early exits (the boundary's pass over a whole field vectorises).
 template <int dim>
 bool is_finite(const double* D) {
