@@ -64,7 +64,7 @@ void bind_grid(nb::module_& m) {
       "anisotropic_grid_fast_marching",
       [](Array<std::int64_t, 1> shape, Array<double, 1> spacing, Array<double, 2> seeds, Array<std::int32_t, 1> labels,
          Array<double, 1> metric, Array<std::uint8_t, 1> mask, double seed_radius, double max_distance,
-         Array<std::int64_t, 1> targets) {
+         Array<std::int64_t, 1> targets, bool rings, int ring_offset_bound) {
         const std::size_t dim = shape.shape(0);
         if ((dim != 2 && dim != 3) || spacing.shape(0) != dim) throw std::invalid_argument("anisotropic marching is 2D or 3D");
         if (seeds.shape(0) != labels.shape(0) || (seeds.shape(0) && seeds.shape(1) != dim))
@@ -87,6 +87,7 @@ void bind_grid(nb::module_& m) {
         o.mask = mask.shape(0) ? mask.data() : nullptr;
         o.seed_radius = seed_radius, o.max_distance = max_distance;
         o.targets.assign(targets.data(), targets.data() + targets.shape(0));
+        o.rings = rings, o.ring_offset_bound = std::max(0, ring_offset_bound);
         std::vector<geodesia::GridSeedPoint> ss(seeds.shape(0));
         for (std::size_t i = 0; i < ss.size(); ++i) {
           ss[i] = {{0, 0, 0}, labels(i)};
@@ -97,10 +98,14 @@ void bind_grid(nb::module_& m) {
           nb::gil_scoped_release release;
           r = geodesia::anisotropic_grid_fast_marching(ss, o);
         }
-        return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.accepted, r.max_offset);
+        return std::make_tuple(to_numpy(std::move(r.distance)), to_numpy(std::move(r.label)), r.accepted, r.max_offset,
+                               r.in_rings);
       },
       nb::arg("shape"), nb::arg("spacing"), nb::arg("seeds"), nb::arg("labels"), nb::arg("metric"), nb::arg("mask"),
-      nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"));
+      nb::arg("seed_radius"), nb::arg("max_distance"), nb::arg("targets"), nb::arg("rings") = true,
+      nb::arg("ring_offset_bound") = 0,
+      "(distance, label, accepted, max_offset, in_rings). rings=False builds every stencil before the march "
+      "(the same answers); ring_offset_bound > 0 replaces the rings' offset bound (tests: forces the fallback).");
   m.def("first_bad_tensor", [](Array<double, 1> H, int dim) {
     if ((dim != 2 && dim != 3) || H.shape(0) % (dim * dim) != 0)
       throw std::invalid_argument("H must hold whole 2×2 or 3×3 tensors");

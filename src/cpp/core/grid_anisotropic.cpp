@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <system_error>
+#include <thread>
 
 #include "always_inline.h"
 #include "grid_stencils.h"
@@ -35,9 +37,13 @@ std::int64_t record_step(const typename GridStencils<dim>::Record& r, int k, std
   return GridStencils<dim>::linear_step(r.e[k], s0, s1);
 }
 
-template <int dim, class Record>
+// With `rings` (2D, a varying metric), the stencils are still being built on another thread:
+// a node is accepted only once its ring is final, and an irregular node's reachers are found
+// by scanning the nodes within the longest offset (the rings keep no reverse lists).
+template <int dim, class Record, bool Rings = false>
 AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* node,
-                                    const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
+                                    const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o,
+                                    const RingStencils2D* rings = nullptr) {
   const std::int64_t n = st.n;
   const std::int64_t* stride = st.stride;
   constexpr int K = dim == 2 ? 3 : 6;
@@ -54,7 +60,7 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
   const std::uint8_t* rev_bit = st.rev_bit.data();
   const std::int64_t s0 = st.stride[0], s1 = st.stride[1];
   std::int64_t constant_step[K];
-  for (int k = 0; k < K; ++k) constant_step[k] = st.step(0, k);
+  for (int k = 0; k < K; ++k) constant_step[k] = constant ? st.step(0, k) : 0;
   auto bit = [](int k, int sign) { return StencilBits::bit(k, sign); };
   auto record = [&](std::int64_t x) -> const Record& { return node[constant ? 0 : x]; };
   auto inside_bits = [&](std::int64_t x) -> unsigned { return constant ? inside[x] : node[x].inside; };
@@ -268,9 +274,32 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
       }
       if (at >= 0 && (lower || pool[at].seen & kDeferred)) push_or_defer(x, pool[at]);
     };
+    // Rings: [0, known_done) are final; scan, the longest offset in them.
+    std::int64_t known_done = 0;
+    int scan = 0;
+    // An irregular node's reachers: at most one per (node, term, sign) around it.
+    const std::size_t most = Rings ? std::size_t(2 * K) * (2 * RingStencils2D::kMaxBound + 1) * (2 * RingStencils2D::kMaxBound + 1) : 0;
+    std::vector<std::int32_t> found_list(most);
+    std::vector<std::uint8_t> found_bit_list(most);
+    std::int32_t* const found = found_list.data();
+    std::uint8_t* const found_bit = found_bit_list.data();
+    bool all_ready = !Rings;
+    // Whether y may be accepted now, after waiting for its rings if need be (false: they failed).
+    auto wait_for_rings = [&](std::int64_t y) GEODESIA_NEVER_INLINE {
+      const std::int64_t need = rings->ring(y) + rings->lag();
+      if (need < known_done) return true;
+      std::int64_t done;
+      while ((done = rings->rings_done()) >= 0 && done <= need && done < rings->ring_count()) std::this_thread::yield();
+      if (done < 0) return false;
+      known_done = done, scan = rings->offset_so_far(), all_ready = done == rings->ring_count();
+      return true;
+    };
     while (!heap.empty()) {
       const std::int64_t y = heap.pop().second;
       if (slot[y] == kAccepted) continue;  // a stale entry
+      if constexpr (Rings) {
+        if (!all_ready && !wait_for_rings(y)) break;  // the stencils failed: the caller rethrows or starts over
+      }
       const double vy = value[y] = -value[y];
       if (slot[y] >= 0) free_slots.push_back(slot[y]);
       slot[y] = kAccepted;
@@ -293,7 +322,26 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
             if (x >= 0) visit(x, bit(k, -s), y, vy);
           }
       } else {
-        for (std::int32_t i = rev_off[y]; i < rev_off[y + 1]; ++i) visit(rev[i], rev_bit[i], y, vy);
+        const std::int32_t* from = rev + (Rings ? 0 : rev_off[y]);
+        const std::uint8_t* from_bit = rev_bit + (Rings ? 0 : rev_off[y]);
+        std::int64_t count = Rings ? 0 : rev_off[y + 1] - rev_off[y];
+        if constexpr (Rings) {  // y's reachers from the nodes around it, in increasing order as the lists
+          from = found, from_bit = found_bit;
+          const std::int64_t row = y / s0, col = y - row * s0;
+          for (std::int64_t i0 = std::max<std::int64_t>(0, row - scan); i0 <= std::min(o.shape[0] - 1, row + scan); ++i0)
+            for (std::int64_t i1 = std::max<std::int64_t>(0, col - scan); i1 <= std::min(o.shape[1] - 1, col + scan); ++i1) {
+              const std::int64_t x = i0 * s0 + i1;
+              const Record& rx = record(x);
+              const unsigned in = inside_bits(x);
+              for (int k = 0; k < T; ++k)
+                for (int s = -1; s <= 1; s += 2)
+                  if ((in >> bit(k, s) & 1) && x + s * step_of(rx, k) == y) {
+                    found[count] = static_cast<std::int32_t>(x);
+                    found_bit[count++] = static_cast<std::uint8_t>(bit(k, s));
+                  }
+            }
+        }
+        for (std::int64_t i = 0; i < count; ++i) visit(from[i], from_bit[i], y, vy);
       }
     }
   };
@@ -332,7 +380,49 @@ AnisotropicGridResult march_stepped_3d(const GridStencils<3>& st, const std::vec
   return march_on_grid<3>(st, copy.get(), seeds, o);
 }
 
+// The stencils built ring by ring around the seeds on a second thread while the front marches
+// (the set-up's ~15 % of the time hidden), where that pays: a large grid with a varying metric,
+// no mask (its blocked segments are found before the march), seeds in a small box, two cores.
+// Otherwise (or after an offset the rings' bound missed, never seen) the whole set-up first.
+bool march_2d_in_rings(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o,
+                       AnisotropicGridResult& out) {
+  if (!o.rings || o.constant_metric || o.mask || seeds.empty() || o.shape[0] * o.shape[1] < kGridParallelNodes ||
+      std::thread::hardware_concurrency() < 2)
+    return false;
+  std::int64_t lo[2], hi[2];
+  for (int a = 0; a < 2; ++a) {
+    double low = seeds[0].position[a], high = low;
+    for (const GridSeedPoint& s : seeds) low = std::min(low, s.position[a]), high = std::max(high, s.position[a]);
+    if (!(low >= -0.5 && high <= o.shape[a] - 0.5)) return false;  // the march names the bad seed
+    lo[a] = static_cast<std::int64_t>(std::floor(low)), hi[a] = static_cast<std::int64_t>(std::ceil(high));
+  }
+  if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * 16 > o.shape[0] * o.shape[1]) return false;
+  RingStencils2D rings(o, lo, hi);
+  if (!rings.worthwhile()) return false;
+  std::thread helper;
+  try {
+    helper = std::thread([&rings] { rings.build(); });
+  } catch (const std::system_error&) {
+    return false;
+  }
+  try {
+    out = march_on_grid<2, GridStencils<2>::Record, true>(rings.stencils(), rings.records(), seeds, o, &rings);
+  } catch (...) {
+    rings.stop();
+    helper.join();
+    throw;
+  }
+  rings.stop();
+  helper.join();
+  rings.rethrow_if_failed();
+  out.max_offset = rings.stencils().max_offset;
+  out.in_rings = true;
+  return !rings.overflowed();
+}
+
 AnisotropicGridResult march_2d(const std::vector<GridSeedPoint>& seeds, const AnisotropicGridOptions& o) {
+  AnisotropicGridResult r;
+  if (march_2d_in_rings(seeds, o, r)) return r;
   const GridStencils<2> st = grid_stencils<2>(o);
   return march_on_grid<2>(st, st.records.get(), seeds, o);
 }

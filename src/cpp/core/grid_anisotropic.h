@@ -21,6 +21,10 @@ struct AnisotropicGridOptions {
   double seed_radius = 3.0;
   double max_distance = std::numeric_limits<double>::infinity();
   std::vector<std::int64_t> targets;
+  // 2D: build the stencils ring by ring beside the march where that pays (RingStencils2D);
+  // false: the whole set-up first. The same answers either way (tests compare them).
+  bool rings = true;
+  int ring_offset_bound = 0;  // tests only: > 0 replaces the rings' proven bound on the offsets
 };
 
 struct AnisotropicGridResult {
@@ -28,6 +32,7 @@ struct AnisotropicGridResult {
   std::vector<std::int32_t> label;
   std::int64_t accepted = 0;
   int max_offset = 0;  // the largest stencil offset used (grows like √cond(H))
+  bool in_rings = false;  // the stencils were built beside the march
 };
 
 struct GridSeedPoint {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 #include "require.h"
 #include "split_range.h"
@@ -11,6 +12,8 @@
 
 namespace geodesia {
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // The tensor checks, without early exits (the boundary's pass over a whole field vectorises).
 template <int dim>
@@ -528,6 +531,152 @@ void reverse_lists(GridStencils<dim>& st, const std::vector<std::uint8_t>& near,
 }
 
 }  // namespace
+
+RingStencils2D::RingStencils2D(const AnisotropicGridOptions& o, const std::int64_t lo[2], const std::int64_t hi[2])
+    : o_(o) {
+  GEODESIA_REQUIRE(o.dim == 2 && !o.constant_metric && o.metric != nullptr, "ring stencils are for varying 2D metrics");
+  for (int a = 0; a < 2; ++a) {
+    GEODESIA_REQUIRE(o.shape[a] >= 1 && o.shape[a] < (std::int64_t(1) << 31), "grid shape is invalid");
+    GEODESIA_REQUIRE(o.spacing[a] > 0 && std::isfinite(o.spacing[a]), "grid spacing must be > 0");
+    lo_[a] = std::min(std::max<std::int64_t>(lo[a], 0), o.shape[a] - 1);
+    hi_[a] = std::min(std::max(hi[a], lo_[a]), o.shape[a] - 1);
+    rings_ = std::max(rings_, 1 + std::max(lo_[a], o.shape[a] - 1 - hi_[a]));
+  }
+  st_.n = o.shape[0] * o.shape[1];
+  GEODESIA_REQUIRE(st_.n < (std::int64_t(1) << 31), "grid shape is invalid");
+  st_.stride[0] = stride0_ = o.shape[1];
+  // The largest condition number of S H S (that of the rescaled dual metric D̃), from its
+  // trace and determinant; inf for a tensor that is not positive definite (the stencils throw
+  // there, naming it).
+  const double h00 = o.spacing[0] * o.spacing[0], h01 = o.spacing[0] * o.spacing[1], h11 = o.spacing[1] * o.spacing[1];
+  double worst[2] = {1, 1};
+  for_halves(st_.n, kGridParallelNodes, [&](std::int64_t begin, std::int64_t end, int half) {
+    double w = 1;
+    for (std::int64_t i = begin; i < end; ++i) {
+      const double* H = o.metric + 4 * i;
+      const double m00 = h00 * H[0], m01 = h01 * H[1], m11 = h11 * H[3];
+      const double t = 0.5 * (m00 + m11), det = m00 * m11 - m01 * m01;
+      const double top = t + std::sqrt(std::max(t * t - det, 0.0));
+      const double kappa = det > 0 && top < kInfinity ? top * top / det : kInfinity;
+      w = std::max(w, kappa);
+    }
+    worst[half] = w;
+  });
+  const double bound = std::sqrt(2 * std::max(worst[0], worst[1])) * (1 + 1e-9);
+  bound_ = bound < kMaxBound + 1 ? std::max(1, static_cast<int>(bound)) : kMaxBound + 1;
+  if (o.ring_offset_bound > 0) bound_ = std::min(o.ring_offset_bound, kMaxBound);
+  if (!worthwhile()) return;
+  st_.records.reset(new Record[static_cast<std::size_t>(st_.n)]);  // written by build(), ring by ring
+  irregular_.reset(new std::uint8_t[static_cast<std::size_t>(st_.n)]());
+}
+
+namespace {
+struct OffsetOverflow {};  // an offset longer than the lag: the front may have read a node too early
+}  // namespace
+
+void RingStencils2D::build() noexcept {
+  try {
+    build_rings();
+  } catch (OffsetOverflow) {
+    overflow_ = true;  // the caller starts over without rings
+    done_.store(-1, std::memory_order_release);
+  } catch (...) {
+    error_ = std::current_exception();
+    done_.store(-1, std::memory_order_release);
+  }
+}
+
+void RingStencils2D::build_rings() {
+  constexpr std::int64_t kChunkNodes = 2048;  // rings are published a group of this size at a time
+  const std::int64_t shape[3] = {o_.shape[0], o_.shape[1], 1}, stride[3] = {stride0_, 1, 1};
+  double scale[4];
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) scale[2 * a + b] = 1 / (o_.spacing[a] * o_.spacing[b]);
+  Record* const rec = st_.records.get();
+  std::uint8_t* const irregular = irregular_.get();
+  auto box = [&](std::int64_t r, std::int64_t* blo, std::int64_t* bhi) {
+    for (int a = 0; a < 2; ++a) blo[a] = std::max<std::int64_t>(0, lo_[a] - r), bhi[a] = std::min(shape[a] - 1, hi_[a] + r);
+  };
+  auto area = [&](std::int64_t r) -> std::int64_t {  // of rings [0, r]
+    if (r < 0) return 0;
+    std::int64_t blo[2], bhi[2];
+    box(r, blo, bhi);
+    return (bhi[0] - blo[0] + 1) * (bhi[1] - blo[1] + 1);
+  };
+  auto longest_offset = [](const Record& x) {
+    int m = 0;
+    for (const auto& e : x.e) m = std::max(m, std::max(std::abs(int(e[0])), std::abs(int(e[1]))));
+    return m;
+  };
+  // A differing pair (x, x + 1_along): every y within the longer of the two ends' offsets of
+  // both is irregular. (Enough: a node z reaching y from |z − y| ≤ offset(z) with another
+  // stencil than y's has, on a lattice path from y to z, a last differing pair whose far end
+  // shares z's stencil and offsets; the first differing pair from y likewise covers the nodes
+  // y's own stencil points to.)
+  // The irregular bit goes into made records at once (the front reads nothing within one bound
+  // of the newest ring: lag() is two), and into the others as they are made.
+  std::int64_t r0 = 0, r1 = 0, newest = -1;  // the rings being made; the last node made
+  auto made = [&](std::int64_t z) { return ring(z) < r0 || (ring(z) < r1 && z <= newest); };
+  auto mark = [&](std::int64_t x, std::int64_t row, std::int64_t col, int along) {
+    const std::int64_t next = x + stride[along];
+    if (same_stencil(rec[x], rec[next])) return;
+    const int r = std::max(longest_offset(rec[x]), longest_offset(rec[next]));
+    const std::int64_t c[2] = {row, col};
+    std::int64_t blo[2], bhi[2];
+    for (int a = 0; a < 2; ++a)
+      blo[a] = std::max<std::int64_t>(0, c[a] + (a == along) - r), bhi[a] = std::min(shape[a] - 1, c[a] + r);
+    for (std::int64_t i0 = blo[0]; i0 <= bhi[0]; ++i0)
+      for (std::int64_t i1 = blo[1]; i1 <= bhi[1]; ++i1) {
+        const std::int64_t z = i0 * stride0_ + i1;
+        if (irregular[z]) continue;
+        irregular[z] = 1;
+        if (made(z)) rec[z].inside |= StencilBits::kIrregular;
+      }
+  };
+  double w[6];
+  int start[4][3];
+  canonical_superbase<2>(start);
+  StencilShape<2> current;
+  int seen = 0;
+  for (r0 = 0; r0 < rings_;) {
+    r1 = r0 + 1;
+    while (r1 < rings_ && area(r1 - 1) - area(r0 - 1) < kChunkNodes) ++r1;
+    std::int64_t olo[2], ohi[2], ilo[2] = {0, 0}, ihi[2] = {-1, -1};
+    box(r1 - 1, olo, ohi);
+    if (r0 > 0) box(r0 - 1, ilo, ihi);
+    auto in_inner = [&](std::int64_t row, std::int64_t col) {
+      return row >= ilo[0] && row <= ihi[0] && col >= ilo[1] && col <= ihi[1];
+    };
+    // Rings [r0, r1): the outer box less the inner one, row by row. A node's pairs with the
+    // nodes before it in the outer box, and after it in the inner one (both already made).
+    auto make = [&](std::int64_t row, std::int64_t col) {
+      const std::int64_t i = row * stride0_ + col, c[3] = {row, col, 0};
+      decompose_node<2>(o_, scale, stride, i, start, current, w, rec[i]);
+      rec[i].inside = inside_bits<2>(shape, c, w, current.e, current.reach.offset) |
+                      (irregular[i] ? StencilBits::kIrregular : 0);
+      newest = i;
+      if (current.reach.offset > bound_) throw OffsetOverflow();
+      seen = std::max(seen, current.reach.offset);
+      if (col > olo[1]) mark(i - 1, row, col - 1, 1);
+      if (row > olo[0]) mark(i - stride0_, row - 1, col, 0);
+      if (in_inner(row, col + 1)) mark(i, row, col, 1);
+      if (in_inner(row + 1, col)) mark(i, row, col, 0);
+    };
+    for (std::int64_t row = olo[0]; row <= ohi[0]; ++row) {
+      if (row >= ilo[0] && row <= ihi[0]) {
+        for (std::int64_t col = olo[1]; col < ilo[1]; ++col) make(row, col);
+        for (std::int64_t col = ihi[1] + 1; col <= ohi[1]; ++col) make(row, col);
+      } else {
+        for (std::int64_t col = olo[1]; col <= ohi[1]; ++col) make(row, col);
+      }
+    }
+    offset_so_far_.store(seen, std::memory_order_relaxed);
+    done_.store(r1, std::memory_order_release);
+    if (stop_.load(std::memory_order_relaxed)) break;
+    r0 = r1;
+  }
+  st_.max_offset = seen;
+}
 
 template <int dim>
 GridStencils<dim> grid_stencils(const AnisotropicGridOptions& o) {

@@ -3,7 +3,10 @@
 // (S = diag(spacing), so offsets are in index units), and what a front needs to walk them:
 // the (term, sign) bits whose neighbour lies in the grid, and which nodes reach which.
 #pragma once
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <memory>
 #include <vector>
 
@@ -65,6 +68,65 @@ struct GridStencils {
 // positive definite, or whose offsets would be too long (anisotropy too strong).
 template <int dim>
 GridStencils<dim> grid_stencils(const AnisotropicGridOptions& options);
+
+// The stencils of a varying 2D metric built ring by ring on a second thread while the front
+// marches on the first: ring r is the set of nodes at Chebyshev distance r from a box (the
+// seeds'), which the front leaves roughly in that order, so the set-up's time hides behind the
+// march. Instead of reverse lists, an irregular node's reachers are found by scanning the nodes
+// around it (they are few: the front does that itself). What the front may read once ring(y) +
+// lag() < rings_done(): y's record with its irregular bit, and the records of every node within
+// the longest offset of y. lag() is twice a bound on the offsets: a node's irregular bit may be
+// set until the rings within one bound of it are made, and the front reads no record there.
+//
+// The bound on every offset coordinate: for an obtuse superbase of D (Σ b_k = 0, ⟨b_i, D b_j⟩
+// ≤ 0), the triangle with sides b_0, b_1, b_2 in D's inner product has no obtuse angle and area
+// ½√det D; its longest side c and shortest side s satisfy c · s / √2 ≤ 2 · area (the height onto
+// c is at least s · sin 45°), and s ≥ √λ_min for a nonzero integer vector, so every ‖b_k‖_D ≤
+// √(2 λ_max) and ‖b_k‖ ≤ √(2 κ(D)). The offsets are the b_k turned by 90°.
+class RingStencils2D {
+ public:
+  using Record = GridStencils<2>::Record;
+  // lo, hi: ring 0, a box of nodes (inclusive). Reads the metric once for its condition numbers.
+  RingStencils2D(const AnisotropicGridOptions& o, const std::int64_t lo[2], const std::int64_t hi[2]);
+  // Whether ring-by-ring building pays: offsets short enough that the front need not wait long.
+  bool worthwhile() const { return bound_ <= kMaxBound; }
+  int lag() const { return 2 * bound_; }
+  std::int64_t ring_count() const { return rings_; }
+  std::int64_t ring(std::int64_t x) const {
+    const std::int64_t row = x / stride0_, col = x - row * stride0_;
+    return std::max(std::max(std::max<std::int64_t>(0, lo_[0] - row), row - hi_[0]),
+                    std::max(std::max<std::int64_t>(0, lo_[1] - col), col - hi_[1]));
+  }
+  // The helper thread's work: never throws (an error is kept for rethrow_if_failed).
+  void build() noexcept;
+  void stop() { stop_.store(true, std::memory_order_relaxed); }
+  // Rings [0, rings_done) are final; -1 when building failed.
+  std::int64_t rings_done() const { return done_.load(std::memory_order_acquire); }
+  // The longest offset coordinate over the rings done (read after rings_done).
+  int offset_so_far() const { return offset_so_far_.load(std::memory_order_relaxed); }
+  const Record* records() const { return st_.records.get(); }
+  // After build: the stencils (records, max_offset; no reverse lists), or the build's error.
+  void rethrow_if_failed() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+  // An offset longer than the bound (never, by the bound above; a guard against round-off).
+  bool overflowed() const { return overflow_; }
+  const GridStencils<2>& stencils() const { return st_; }
+  static constexpr int kMaxBound = 8;  // rings only below this bound on the offsets
+
+ private:
+  void build_rings();
+  const AnisotropicGridOptions& o_;
+  GridStencils<2> st_;
+  std::unique_ptr<std::uint8_t[]> irregular_;
+  std::int64_t lo_[2], hi_[2], stride0_, rings_ = 0;
+  int bound_ = 0;
+  std::atomic<std::int64_t> done_{0};
+  std::atomic<int> offset_so_far_{0};
+  std::atomic<bool> stop_{false};
+  bool overflow_ = false;
+  std::exception_ptr error_;
+};
 
 // Selling's decomposition of a dim × dim SPD matrix D (row-major, dim 2 or 3): weights rho ≥ 0
 // and integer offsets e (rows of `dim` ints) with D = Σ rho_k e_k e_kᵀ. Returns the number of

@@ -135,7 +135,7 @@ def _march(seeds, shape, spacing, cost, speed, metric, mask, order, targets, max
         raise InputError(f"{where}: factored=True is for isotropic costs (not with a metric)")
     if metric is not None:  # Riemannian: the Selling-stencil scheme (first order, monotone)
         H = _metric_for_core(metric, shape, where)
-        dist, labels, accepted, _ = _core.anisotropic_grid_fast_marching(
+        dist, labels, accepted, _, _ = _core.anisotropic_grid_fast_marching(
             np.array(shape, np.int64), sp, np.ascontiguousarray(pts), np.arange(len(pts), dtype=np.int32), H,
             np.zeros(0, np.uint8) if m is None else np.ascontiguousarray(m.ravel().astype(np.uint8)),
             float(seed_radius), limit, tgt)
