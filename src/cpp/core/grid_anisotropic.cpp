@@ -75,7 +75,7 @@ AnisotropicGridResult march_on_grid(const GridStencils<dim>& st, const Record* n
   };
   auto blocked = [&](std::int64_t i) { return o.mask && o.mask[i]; };
   AnisotropicGridResult r;
-  r.max_offset = st.max_offset;
+  r.max_offset = Rings ? 0 : st.max_offset;  // rings: still growing (the caller sets it after)
 
   // Whether the segment p → q (index coordinates) touches a blocked cell — the closed box of
   // half-width ½ around a blocked node — other than q's own: exact slab tests over the
