@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "radix_heap.h"
 #include "require.h"
 #include "zeroed_pages.h"
 
@@ -61,6 +60,7 @@ VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* ed
     for (int i = 0; i < 3; ++i) {
       face.vertex[i] = m.faces[3 * f + i];
       face.side[i] = edge_lengths[m.face_edges[3 * f + i]];
+      mean_side += face.side[i];
     }
     for (int i = 0; i < 3; ++i) {
       const index_t e = m.face_edges[3 * f + i];
@@ -78,6 +78,7 @@ VirtualSourceMesh::VirtualSourceMesh(const MeshConnectivity& m, const double* ed
       }
     }
   }
+  mean_side = m.n_faces > 0 ? mean_side / (3.0 * m.n_faces) : 0;
   std::vector<std::uint8_t> is_bowtie(m.n_vertices, 0);
   for (index_t v : m.nonmanifold_vertices) is_bowtie[v] = 1;
   for (index_t f = 0; f < m.n_faces; ++f) {
@@ -99,16 +100,21 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   const MeshConnectivity& m = vm.mesh;
   GEODESIA_REQUIRE(!(options.max_distance < 0), "max_distance must be >= 0");
   const index_t nf = m.n_faces;
-  // A radix heap, faces pushed again when they improve (stale entries skipped): keys rarely fall
-  // below the last popped one (a label-correcting front; such a key comes out next) and pushes
-  // are appends, not a 4-ary heap's sifts and position updates (the macaque: 8 % faster, the
-  // same answers). Ordered to 1e-7 of the longest edge.
+  // Buckets one mean side wide, first in first out inside each, faces pushed again when they
+  // improve (stale entries skipped): the published reference code's rounds, as a bucket queue
+  // (its two lists, one round each, cost ogre 4× the expansions: where edges are longer than the
+  // round, a round is a breadth-first layer). Against a radix heap ordered to 1e-7 of the longest
+  // edge: 0.75-0.9x the time at 1-5 % more expansions, and the mean relative error beyond 5 % of
+  // the largest distance 0.348 -> 0.296 % on the macaque, 0.254 -> 0.207 % on fertility, the
+  // other shared meshes within 0.01 % (the order decides which virtual source a face keeps;
+  // half or twice the width gave the macaque 0.32 and 0.34 %).
   // (A local, moved in and out of the mesh's cache: as a reference it ran 15 % slower — the
   // compiler must then assume the state writes may touch it.)
   std::unique_lock<std::mutex> cached(vm.queue_mutex, std::try_to_lock);
-  RadixHeap<index_t, true, 4> heap;
+  BucketQueue<index_t> heap;
   if (cached.owns_lock()) heap = std::move(vm.queue);
-  heap.reset(1e-7 * std::max(vm.longest_edge, 1e-300));
+  const double width = std::max(vm.mean_side, 1e-300);
+  heap.reset(width, 3 * vm.longest_edge / width);  // a step raises a key by under two longest edges
 
   // Centroid distance from squared corner distances: |c − S|² = mean q − (ℓ0² + ℓ1² + ℓ2²)/9.
   auto centroid_distance = [&](index_t f, const double q[3]) {
@@ -229,7 +235,8 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
 #endif
     const FaceState from = state(f);
     if (key != from.delta) continue;  // improved since: a later entry holds it
-    if (from.delta > stop || targets_final(from.delta)) {
+    // By the bucket's level, not the face's key: a later face in this bucket may have a lower key.
+    if (heap.level() > stop || targets_final(heap.level())) {
       stopped = true;
       break;
     }

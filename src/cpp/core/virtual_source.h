@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mesh_connectivity.h"
-#include "radix_heap.h"
+#include "bucket_queue.h"
 
 namespace geodesia {
 
@@ -66,10 +66,11 @@ class VirtualSourceMesh {
   std::vector<Face> faces;
   std::vector<index_t> component_faces;  // per component, its first and last face
   double longest_edge = 0;
+  double mean_side = 0;  // over the faces' sides: the width of the front's buckets
   // The front's queue, kept between queries: regrowing its buckets' buffers each time cost 4 %
   // of a query on the small meshes. One query at a time takes it; a concurrent one makes its own.
   mutable std::mutex queue_mutex;
-  mutable RadixHeap<index_t, true, 4> queue;
+  mutable BucketQueue<index_t> queue;
 };
 
 // Vertex sources seed each face around them (0 at the vertex, the squared sides from it at the
