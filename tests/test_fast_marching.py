@@ -552,3 +552,28 @@ def test_landmarks_sit_on_the_periphery_and_cut_a_far_query():
     full = solver.distance(0)[far]
     d = solver.distance_between(0, far, heuristic=index)
     assert d == full and solver.last_visited < 0.05 * m.n_vertices
+
+
+@pytest.mark.parametrize("name", ["fertility.off", "ogre.obj", "macaque_147k.ply"])
+def test_virtual_sources_on_real_meshes_are_within_the_published_error(name):
+    """The issue's target, mean per-vertex relative error ≤ 0.3 % against exact distances
+    (beyond 5 % of the largest distance, where relative errors mean something), on the shared
+    meshes where it was hardest: the macaque (0.296 % with the bucket queue, 0.348 % with the
+    sorted one it replaced), fertility and ogre (many components)."""
+    import warnings
+
+    path = MESHES / name
+    if not path.is_file():
+        pytest.skip(f"{path} not available")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        m = gd.load(path)
+    comp = np.asarray(m.vertex_components)
+    s = int(np.flatnonzero(comp == np.argmax(np.bincount(comp[comp >= 0])))[0])
+    exact = gd.ExactSolver(m).distance(s)
+    d = gd.VirtualSourceSolver(m).distance(s)
+    reached = np.isfinite(exact)
+    np.testing.assert_array_equal(np.isfinite(d), reached)
+    far = reached & (exact > 0.05 * exact[reached].max())
+    rel = np.abs(d[far] - exact[far]) / exact[far]
+    assert rel.mean() < 0.003
