@@ -1,13 +1,17 @@
 #include "sweep_partition.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
+
+#include "split_range.h"
 
 namespace geodesia {
 namespace {
 
 constexpr int kRings = 8;
+constexpr std::int64_t kParallelFaces = std::int64_t(1) << 15;  // two threads from this many faces
 
 // Six 60° wedges around an axis, alternately owned (two — one plane — left the macaque's windows
 // 3:2 between the threads; six split them evenly, for a longer cut to mail windows across). Three
@@ -43,46 +47,61 @@ struct Wedges {
 std::vector<std::uint8_t> split_faces_around(const MeshConnectivity& m, const double* positions, const double point[3],
                                              index_t component) {
   const index_t nf = m.n_faces;
-  // Face centroids relative to the point, and their distance rings (equal widths).
+  // Face centroids relative to the point, and how far the farthest of the component's lies (on
+  // two threads: this runs before every two-thread sweep).
   std::vector<double> rel(3 * static_cast<std::size_t>(nf));
-  std::vector<std::uint8_t> ring(nf);
-  double far = 0;
-  for (index_t f = 0; f < nf; ++f) {
-    double r2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      double c = 0;
-      for (int i = 0; i < 3; ++i) c += positions[3 * static_cast<std::size_t>(m.faces[3 * f + i]) + k];
-      rel[3 * f + k] = c / 3 - point[k];
-      r2 += rel[3 * f + k] * rel[3 * f + k];
+  double half_far[2] = {0, 0};
+  for_halves(nf, kParallelFaces, [&](std::int64_t begin, std::int64_t end, int half) {
+    double far2 = 0;
+    for (std::int64_t f = begin; f < end; ++f) {
+      double r2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        double c = 0;
+        for (int i = 0; i < 3; ++i) c += positions[3 * static_cast<std::size_t>(m.faces[3 * f + i]) + k];
+        rel[3 * f + k] = c / 3 - point[k];
+        r2 += rel[3 * f + k] * rel[3 * f + k];
+      }
+      if (m.face_component[f] == component) far2 = std::max(far2, r2);
     }
-    if (m.face_component[f] == component) far = std::max(far, r2);
-  }
-  far = std::sqrt(far);
-  for (index_t f = 0; f < nf; ++f) {
+    half_far[half] = far2;
+  });
+  const double far = std::sqrt(std::max(half_far[0], half_far[1]));
+  auto ring_of = [&](index_t f) {
     const double* p = &rel[3 * static_cast<std::size_t>(f)];
     const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    ring[f] = static_cast<std::uint8_t>(std::min(kRings - 1, far > 0 ? static_cast<int>(kRings * r / far) : 0));
-  }
+    return std::min(kRings - 1, far > 0 ? static_cast<int>(kRings * r / far) : 0);
+  };
   // The axis: one of the 13 directions of a cube's faces, edges and corners (one of each
-  // opposite pair), the one whose wedges split the rings most evenly (on a sample of the faces).
-  double best[3] = {1, 0, 0};
-  long best_cost = -1;
+  // opposite pair), the one whose wedges split the rings most evenly (on a sample of the faces,
+  // every axis weighed in one pass over it).
+  std::vector<Wedges> candidates;
+  std::vector<std::array<double, 3>> axes;
   for (int a = -1; a <= 1; ++a)
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c) {
         if (!(a > 0 || (a == 0 && (b > 0 || (b == 0 && c > 0))))) continue;
-        const double axis[3] = {double(a), double(b), double(c)};
-        const Wedges wedges(axis);
-        long balance[kRings] = {};
-        for (index_t f = 0; f < nf; f += 8)
-          if (m.face_component[f] == component) balance[ring[f]] += wedges.side(&rel[3 * static_cast<std::size_t>(f)]) ? 1 : -1;
-        long cost = 0;
-        for (long x : balance) cost += std::labs(x);
-        if (best_cost < 0 || cost < best_cost) best_cost = cost, std::copy(axis, axis + 3, best);
+        axes.push_back({double(a), double(b), double(c)});
+        candidates.emplace_back(axes.back().data());
       }
-  const Wedges wedges(best);
+  std::vector<long> balance(candidates.size() * kRings, 0);
+  for (index_t f = 0; f < nf; f += 8) {
+    if (m.face_component[f] != component) continue;
+    const int ring = ring_of(f);
+    const double* p = &rel[3 * static_cast<std::size_t>(f)];
+    for (std::size_t a = 0; a < candidates.size(); ++a) balance[a * kRings + ring] += candidates[a].side(p) ? 1 : -1;
+  }
+  std::size_t best = 0;
+  long best_cost = -1;
+  for (std::size_t a = 0; a < candidates.size(); ++a) {
+    long cost = 0;
+    for (int r = 0; r < kRings; ++r) cost += std::labs(balance[a * kRings + r]);
+    if (best_cost < 0 || cost < best_cost) best_cost = cost, best = a;
+  }
+  const Wedges& wedges = candidates[best];
   std::vector<std::uint8_t> side(nf);
-  for (index_t f = 0; f < nf; ++f) side[f] = wedges.side(&rel[3 * static_cast<std::size_t>(f)]);
+  for_halves(nf, kParallelFaces, [&](std::int64_t begin, std::int64_t end, int) {
+    for (std::int64_t f = begin; f < end; ++f) side[f] = wedges.side(&rel[3 * static_cast<std::size_t>(f)]);
+  });
   return side;
 }
 
