@@ -571,13 +571,13 @@ RingStencils2D::RingStencils2D(const AnisotropicGridOptions& o, const std::int64
 }
 
 namespace {
-struct OffsetOverflow {};  // an offset longer than the lag: the front may have read a node too early
+struct OffsetOverflow {};  // an offset past the bound: the front may have read a node too early
 }  // namespace
 
 void RingStencils2D::build() noexcept {
   try {
     build_rings();
-  } catch (OffsetOverflow) {
+  } catch (const OffsetOverflow&) {
     overflow_ = true;  // the caller starts over without rings
     done_.store(-1, std::memory_order_release);
   } catch (...) {
