@@ -63,7 +63,13 @@ def assert_same(with_rings, without, in_rings=True):
     np.testing.assert_array_equal(with_rings[0], without[0])
     np.testing.assert_array_equal(with_rings[1], without[1])
     assert with_rings[2] == without[2]
-    assert with_rings[3] == without[3]
+    # The longest offset: over the stencils built, which with rings are all of them once the
+    # front has accepted every node (the outermost ring waits for the last group); a front
+    # stopped early (targets, max_distance, nothing seeded) may leave rings unbuilt.
+    if with_rings[2] == with_rings[0].size or not in_rings:
+        assert with_rings[3] == without[3]
+    else:
+        assert with_rings[3] <= without[3]
 
 
 CASES = {
@@ -74,6 +80,14 @@ CASES = {
     "two close seeds with labels": (rotation_field((200, 200), 8.0), [(90.0, 90.0), (97.5, 104.0)], {}),
     "point seeds (no seed ball)": (piecewise_field((182, 182)), [(60.0, 100.0)], dict(seed_radius=0.0)),
 }
+
+
+def test_a_front_with_nothing_seeded_stops_the_rings():
+    # seed_radius 0 and a seed between nodes: no node is seeded, the front stops at once.
+    H = rotation_field((200, 200), 8.0)
+    r = core(H, [(100.3, 99.6)], seed_radius=0.0)
+    assert r[4] is True and r[2] == 0 and np.all(np.isinf(r[0])) and np.all(r[1] == -1)
+    assert_same(r, core(H, [(100.3, 99.6)], seed_radius=0.0, rings=False))
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -131,3 +145,35 @@ def test_a_bad_tensor_met_by_the_rings_raises(node):
     H[node] = [[1.0, 0.0], [0.0, -1.0]]
     with pytest.raises(ValueError, match="not positive definite"):
         core(H, [(100.0, 100.0)])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_rings_on_random_fields(seed):
+    """Random shapes, fields (turning, blocks of random tensors, noisy), one to three close
+    seeds, seed balls, spacings, sometimes max_distance or targets: the same answers, in rings."""
+    rng = np.random.default_rng(100 + seed)
+    n0 = int(rng.integers(100, 300))
+    n1 = int(math.ceil(33000 / n0)) + int(rng.integers(0, 80))
+    kind = seed % 3
+    if kind == 0:
+        H = rotation_field((n0, n1), float(rng.uniform(1, 25)), turns=float(rng.uniform(0, 4)))
+    elif kind == 1:
+        H = np.empty((n0, n1, 2, 2))
+        b = int(rng.integers(3, 40))
+        for i in range(0, n0, b):
+            for j in range(0, n1, b):
+                th = rng.uniform(0, math.pi)
+                R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+                H[i:i + b, j:j + b] = R @ np.diag([1.0, rng.uniform(1, 20)]) @ R.T * rng.uniform(0.5, 2)
+    else:
+        A = np.eye(2) + 0.2 * rng.normal(size=(n0, n1, 2, 2))
+        H = np.einsum("...ij,...kj->...ik", A, A) + 0.2 * np.eye(2)
+    centre = rng.uniform([0, 0], [n0 - 1, n1 - 1])
+    seeds = [tuple(np.clip(centre + rng.normal(scale=3, size=2), 0, [n0 - 1, n1 - 1]))
+             for _ in range(int(rng.integers(1, 4)))]
+    kw = dict(spacing=rng.uniform(0.9, 1.1, size=2), seed_radius=float(rng.choice([0.0, 1.5, 3.0])))
+    if seed in (2, 5):
+        kw["max_distance"] = float(rng.uniform(20, 80))
+    if seed == 6:
+        kw["targets"] = [int(t) for t in rng.integers(0, n0 * n1, size=3)]
+    assert_same(core(H, seeds, **kw), core(H, seeds, rings=False, **kw))

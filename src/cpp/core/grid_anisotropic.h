@@ -31,7 +31,9 @@ struct AnisotropicGridResult {
   std::vector<double> distance;
   std::vector<std::int32_t> label;
   std::int64_t accepted = 0;
-  int max_offset = 0;  // the largest stencil offset used (grows like √cond(H))
+  // The longest stencil offset (grows like √cond(H)); with rings, over the stencils built before
+  // the front stopped (all of them when it reached every node).
+  int max_offset = 0;
   bool in_rings = false;  // the stencils were built beside the march
 };
 
