@@ -113,7 +113,10 @@ VirtualSourceResult virtual_source_propagation(const VirtualSourceMesh& vm, cons
   std::unique_lock<std::mutex> cached(vm.queue_mutex, std::try_to_lock);
   BucketQueue<index_t> heap;
   if (cached.owns_lock()) heap = std::move(vm.queue);
-  const double width = std::max(vm.mean_side, 1e-300);
+  // Not below a thousandth of the longest edge: a mesh mixing scales (a small component of many
+  // tiny faces beside the source's) would otherwise walk up to diameter / width empty buckets.
+  // (The shared meshes' longest edge is 2.5-12.5 mean sides: no change there.)
+  const double width = std::max({vm.mean_side, vm.longest_edge / 1024, 1e-300});
   heap.reset(width, 3 * vm.longest_edge / width);  // a step raises a key by under two longest edges
 
   // Centroid distance from squared corner distances: |c − S|² = mean q − (ℓ0² + ℓ1² + ℓ2²)/9.
