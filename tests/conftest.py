@@ -22,6 +22,22 @@ def shared_mesh_path(name: str) -> Path:
     return path
 
 
+def load_shared(name: str) -> gd.TriangleMesh:
+    """A shared mesh without the warnings its known defects raise (skips when absent)."""
+    import warnings
+
+    path = shared_mesh_path(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gd.GeodesiaWarning)
+        return gd.load(path)
+
+
+def largest_component_source(mesh: gd.TriangleMesh) -> int:
+    """PEERS.md's source: the lowest vertex of the largest connected component."""
+    comp = np.asarray(mesh.vertex_components)
+    return int(np.flatnonzero(comp == np.argmax(np.bincount(comp[comp >= 0])))[0])
+
+
 def two_triangles_bowtie() -> gd.TriangleMesh:
     """Two triangles sharing only vertex 0: a non-manifold vertex."""
     v = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0], [-1, -1, 0]]

@@ -7,7 +7,7 @@ import pytest
 
 import geodesia as gd
 from geodesia import _core
-from conftest import MESHES, fin, two_components
+from conftest import fin, largest_component_source, load_shared, two_components
 from geodesia.distance._front import as_target_vertices
 
 
@@ -373,17 +373,9 @@ def test_fast_marching_heuristic_queries_on_real_meshes_match_the_full_sweep(nam
     import importlib
 
     monkeypatch.setattr(importlib.import_module("geodesia.distance.fast_marching"), "PRUNE_FROM_VERTICES", 0)
-    path = MESHES / name
-    if not path.is_file():
-        pytest.skip(f"{path} not available")
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", gd.GeodesiaWarning)
-        m = gd.load(path)
+    m = load_shared(name)
     solver = gd.FastMarchingSolver(m)
-    comp = np.asarray(m.vertex_components)
-    s = int(np.flatnonzero(comp == np.argmax(np.bincount(comp[comp >= 0])))[0])
+    s = largest_component_source(m)
     full = solver.distance(s)
     reach = np.flatnonzero(np.isfinite(full))
     targets = np.random.default_rng(5).choice(reach, 6, replace=False)
@@ -560,16 +552,8 @@ def test_virtual_sources_on_real_meshes_are_within_the_published_error(name):
     (beyond 5 % of the largest distance, where relative errors mean something), on the shared
     meshes where it was hardest: the macaque (0.296 % with the bucket queue, 0.348 % with the
     sorted one it replaced), fertility and ogre (many components)."""
-    import warnings
-
-    path = MESHES / name
-    if not path.is_file():
-        pytest.skip(f"{path} not available")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", gd.GeodesiaWarning)
-        m = gd.load(path)
-    comp = np.asarray(m.vertex_components)
-    s = int(np.flatnonzero(comp == np.argmax(np.bincount(comp[comp >= 0])))[0])
+    m = load_shared(name)
+    s = largest_component_source(m)
     exact = gd.ExactSolver(m).distance(s)
     d = gd.VirtualSourceSolver(m).distance(s)
     reached = np.isfinite(exact)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import geodesia as gd
-from conftest import MESHES, ROBUSTNESS
+from conftest import MESHES, ROBUSTNESS, largest_component_source
 from geodesia.distance import SOLVERS
 from geodesia.paths import PATH_METHODS
 
@@ -46,8 +46,7 @@ def _sources(mesh):
     comp = np.asarray(mesh.vertex_components)
     v = int(np.flatnonzero(comp >= 0)[0])
     f = int(mesh.vertex_faces(v)[0])
-    largest = int(np.flatnonzero(comp == np.argmax(np.bincount(comp[comp >= 0])))[0])
-    return comp, v, gd.SurfacePoint(f, [0.2, 0.3, 0.5]), largest
+    return comp, v, gd.SurfacePoint(f, [0.2, 0.3, 0.5]), largest_component_source(mesh)
 
 
 @pytest.mark.parametrize("name", MESH_NAMES)

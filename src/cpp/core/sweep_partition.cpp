@@ -1,7 +1,6 @@
 #include "sweep_partition.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -75,13 +74,12 @@ std::vector<std::uint8_t> split_faces_around(const MeshConnectivity& m, const do
   // opposite pair), the one whose wedges split the rings most evenly (on a sample of the faces,
   // every axis weighed in one pass over it).
   std::vector<Wedges> candidates;
-  std::vector<std::array<double, 3>> axes;
   for (int a = -1; a <= 1; ++a)
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c) {
         if (!(a > 0 || (a == 0 && (b > 0 || (b == 0 && c > 0))))) continue;
-        axes.push_back({double(a), double(b), double(c)});
-        candidates.emplace_back(axes.back().data());
+        const double axis[3] = {double(a), double(b), double(c)};
+        candidates.emplace_back(axis);
       }
   std::vector<long> balance(candidates.size() * kRings, 0);
   for (index_t f = 0; f < nf; f += 8) {

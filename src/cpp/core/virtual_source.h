@@ -7,8 +7,8 @@
 #include <mutex>
 #include <vector>
 
-#include "mesh_connectivity.h"
 #include "bucket_queue.h"
+#include "mesh_connectivity.h"
 
 namespace geodesia {
 
@@ -25,8 +25,9 @@ struct VirtualSourceVertex {  // a source at a vertex: it seeds every face aroun
 
 struct VirtualSourceOptions {
   double max_distance = std::numeric_limits<double>::infinity();
-  // Stop once these vertices are final: when the front's key (a face's centroid estimate) passes
-  // the farthest of their distances by the longest edge, no face left can lower them.
+  // Stop once these vertices are final: when the front's level (its bucket of faces' centroid
+  // estimates) passes the farthest of their distances by the longest edge, no face left can
+  // lower them.
   std::vector<index_t> targets;
 };
 
@@ -66,7 +67,7 @@ class VirtualSourceMesh {
   std::vector<Face> faces;
   std::vector<index_t> component_faces;  // per component, its first and last face
   double longest_edge = 0;
-  double mean_side = 0;  // over the faces' sides: the width of the front's buckets
+  double mean_side = 0;  // over the faces' sides: the front's bucket width (see the propagation)
   // The front's queue, kept between queries: regrowing its buckets' buffers each time cost 4 %
   // of a query on the small meshes. One query at a time takes it; a concurrent one makes its own.
   mutable std::mutex queue_mutex;
