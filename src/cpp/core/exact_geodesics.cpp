@@ -448,11 +448,15 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   // (key, id): windows id >= 0, vertex events ~v. Keys never fall below the last popped one (a
   // child is farther than its parent, a vertex no nearer than the window that lit it), so a
   // monotone radix heap serves; keys come back as pushed (vertex events compare them with d).
-  // Ordered to a millionth of an edge, not by the keys' bits (which puts a front a few edges
+  // Ordered to a fiftieth of the mean edge, not by the keys' bits (which puts a front a few edges
   // wide 11 hex digits deep and moves each entry about 11 times): the order only decides how much
-  // pruning happens early, never the result (3 % faster on ogre, nefertiti and the macaque). The
+  // pruning happens early, never the result. Keys within one quantum come out last in, first
+  // out — a window's children, pushed on top, are taken next while their faces are still in
+  // cache — and the next window is known, so its record is fetched ahead. Against a millionth
+  // of an edge (a bucket then holds one window in ten): 1-3 % more windows, 13-27 % less time
+  // (two threads, ogre and the macaque; 0.1 edge: 4-9 % more windows and no faster). The
   // stopping tests allow for the quantum.
-  const double quantum = 1e-6 * em.scale;
+  const double quantum = 2e-2 * em.scale;
   RadixHeap<std::int64_t, true, 4, true> queue(quantum);
   std::vector<std::int64_t> free_ids;
   // Approximate mode: the windows waiting on each half-edge (a doubly linked list through the
