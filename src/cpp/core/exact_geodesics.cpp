@@ -307,7 +307,9 @@ ExactGeodesicMesh::ExactGeodesicMesh(const MeshConnectivity& caller, const doubl
   auto edge_of = [&](index_t h) { return u.face_edges[3 * user_face(h / 3) + h % 3]; };
   auto length = [&](index_t h) { return caller_lengths[edge_of(h)]; };
   const index_t nf = m.n_faces;
-  half_edges.resize(3 * static_cast<std::size_t>(nf));
+  // On huge pages: windows read these records at the front's scattered places (ogre's 15 MB
+  // span 3,600 small pages, beyond the TLB's reach; 2-3 % faster on two threads).
+  assign_on_huge_pages(half_edges, 3 * static_cast<std::size_t>(nf), HalfEdge{});
   std::vector<index_t> first(u.n_edges(), -1);
   for (index_t f = 0; f < nf; ++f)
     for (int i = 0; i < 3; ++i) {
@@ -513,14 +515,15 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     const Vec2 rel = q - o;
     return std::atan2(cross(u, rel), dot(rel, u));
   };
-  // Drops a window dominated at its ends by paths through the edge's endpoints (vertex filter).
-  auto dominated = [&](const Window& w) {
+  // Drops a window dominated at its ends by paths through the edge's endpoints (vertex filter),
+  // given its values at b0 and b1.
+  auto dominated_at_ends = [&](const Window& w, double at_b0, double at_b1) {
     const index_t va = vertex_of(w.half_edge, 0), vb = vertex_of(w.half_edge, 1);
     const double l = em.half_edges[w.half_edge].length;
-    const double da = w.sigma + norm(Vec2{w.b1, 0} - w.s), db = w.sigma + norm(Vec2{w.b0, 0} - w.s);
     const double margin = tol * em.scale;
-    return da > d[va] + w.b1 + margin || db > d[vb] + (l - w.b0) + margin;
+    return at_b1 > d[va] + w.b1 + margin || at_b0 > d[vb] + (l - w.b0) + margin;
   };
+  auto dominated = [&](const Window& w) { return dominated_at_ends(w, window_value(w, w.b0), window_value(w, w.b1)); };
   // Point-to-point queries (at most 8 targets, positions given): a window cannot help a target
   // when even its nearest point plus the straight 3D distance on to the target — a lower bound of
   // any path through it — exceeds the target's current (upper-bound) distance.
@@ -595,8 +598,10 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   auto push_window = [&](Window w) GEODESIA_ALWAYS_INLINE {
     const double l = em.half_edges[w.half_edge].length;
     if (!(w.b1 - w.b0 > tol * l)) return;
-    double key = window_min(w);
-    if (key - w.xi > R || dominated(w) || useless_for_targets(w, key)) return;
+    // The window's minimum from its end values (interior when the source's foot lies inside).
+    const double at_b0 = window_value(w, w.b0), at_b1 = window_value(w, w.b1);
+    double key = w.s.x <= w.b0 ? at_b0 : w.s.x >= w.b1 ? at_b1 : w.sigma - w.s.y;
+    if (key - w.xi > R || dominated_at_ends(w, at_b0, at_b1) || useless_for_targets(w, key)) return;
     if (!mine(w.half_edge / 3)) {  // the other thread's face (seeds: it makes this window itself)
       if (!seeding) out_windows.push_back(w);
       return;
@@ -839,7 +844,9 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     if (approximate) unlink(id);
     free_ids.push_back(id);
     if (key - quantum - xi_max > R) break;
-    if (dominated(w) || useless_for_targets(w, key)) continue;  // the endpoints or targets improved since
+    // The endpoints or targets improved since the push. (A window waits little: without targets
+    // the vertex filter cut 1 in 2,000 here, not worth its two square roots.)
+    if (!bound_targets.empty() && (dominated(w) || useless_for_targets(w, key))) continue;
     if (!trim_by_recent(w)) continue;
     remember(w);
     if (++r.windows > max_windows)
@@ -908,7 +915,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       t1 = std::min(std::max(t1, 0.0), 1.0);
       const double lt = em.half_edges[t].length;
       // Rigid motion into the twin's frame: origin P, x along P -> Q, our face at y < 0.
-      const Vec2 u = (1.0 / norm(Q - P)) * (Q - P);
+      const Vec2 u = (1.0 / em.half_edges[g_slot].length) * (Q - P);
       // Our face lies below the twin's edge; the source is on our side of it (the rays cross the
       // side once, leaving our face), which also settles zero-area faces.
       const Vec2 rel = w.s - P;
