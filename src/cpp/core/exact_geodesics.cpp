@@ -140,8 +140,15 @@ bool merge_windows(const Window& a, const Window& b, double abut, double eps, Wi
     if (!(h2 > 1e-12 * len * len)) continue;
     Window m{L.half_edge, x0, x1, {sx, -std::sqrt(h2)}, sigma, L.label, L.origin == R.origin ? L.origin : -1};
     if (ray_slope(m.s, x0) > ray_slope(L.s, x0) + 1e-12 || ray_slope(m.s, x1) < ray_slope(R.s, x1) - 1e-12) continue;
-    // A cheap necessary test first: the gap at the joint alone must fit the budget (min D' ≤ d0, d1).
-    if (std::abs(window_value(m, junction) - window_value(L, junction)) > budget * std::min(d0, d1)) continue;
+    // Cheap necessary tests first: the gaps at the joint and at the middle of each parent's part
+    // alone must fit the budget (min D' ≤ d0, d1). Most candidates fail at small ε, and the
+    // exact maximum (below) costs four times as many square roots.
+    const double room = budget * std::min(d0, d1) - std::max(L.xi, R.xi);
+    if (std::abs(window_value(m, junction) - window_value(L, junction)) > room) continue;
+    const double mid_l = 0.5 * (L.b0 + junction), mid_r = 0.5 * (junction + R.b1);
+    if (std::abs(window_value(m, mid_l) - window_value(L, mid_l)) > room ||
+        std::abs(window_value(m, mid_r) - window_value(R, mid_r)) > room)
+      continue;
     m.xi = std::max(L.xi, R.xi) + std::max(max_difference(m, L, L.b0, junction), max_difference(m, R, junction, R.b1));
     if (m.xi <= budget * window_min(m) && (!found || m.xi < out.xi)) out = m, found = true;
   }
