@@ -141,19 +141,19 @@ def memory_child(which: str, path: str, subdivide: str = "0") -> None:
             geodesic.PyGeodesicAlgorithmExact(v, f).geodesicDistances(np.array([src], np.int32),
                                                                      source_component(mesh, src))
         else:
-            gd.ExactSolver(mesh, threads=int(which)).distance(src)
+            gd.ExactSolver(mesh, threads=None if which == "default" else int(which)).distance(src)
     print((_resident_kib("VmHWM") - before) / 1024)
 
 
 def peak_memory(path, subdivide: int = 0) -> str:
-    """Peak MiB of ours (two threads, one) and pygeodesic, each in a fresh process."""
+    """Peak MiB of ours (its default threads, and one) and pygeodesic, each in a fresh process."""
     out = {}
-    for which in ("2", "1", "pygeodesic"):
+    for which in ("default", "1", "pygeodesic"):
         run = subprocess.run([sys.executable, __file__, "--memory-child", which, str(path), str(subdivide)],
                              capture_output=True, text=True)
         out[which] = float(run.stdout.split()[-1]) if run.returncode == 0 and run.stdout.split() else float("nan")
-    return (f"peak memory MiB: ours {out['2']:.0f} (1 thread {out['1']:.0f}), pygeodesic {out['pygeodesic']:.0f}, "
-            f"ratio {out['2'] / out['pygeodesic']:.2f}")
+    return (f"peak memory MiB: ours {out['default']:.1f} (1 thread {out['1']:.1f}), pygeodesic {out['pygeodesic']:.1f}, "
+            f"ratio {out['default'] / out['pygeodesic']:.2f}")
 
 
 def main():

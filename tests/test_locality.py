@@ -5,6 +5,7 @@ import pytest
 
 import geodesia as gd
 from geodesia._locality import LocalOrder, far_edge_share, morton_keys
+from geodesia.distance import exact as exact_module
 
 
 def shuffled(mesh, seed=0):
@@ -64,9 +65,10 @@ def test_morton_keys_follow_the_z_curve():
 
 
 def test_exact_answers_in_user_numbering():
-    base = gd.examples.icosphere(4)
+    base = gd.examples.icosphere(5)
     mesh, new_of = shuffled(base, seed=1)
     assert not mesh._local_order.identity
+    assert mesh.n_faces >= exact_module._LOCAL_ORDER_FROM  # the exact solver renumbers from there
     d_base = gd.ExactSolver(base).distance(5)
     solver = gd.ExactSolver(mesh)
     r = solver.propagate([int(new_of[5]), int(new_of[77])])

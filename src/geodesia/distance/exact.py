@@ -86,9 +86,9 @@ class ExactSolver:
         self.threads = int(threads)
         self.mesh = mesh
         # The sweeps run in the mesh's locality order (renumbered inside the core; answers come
-        # back in this mesh's numbering).
-        self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths),
-                                           *mesh._local_order.core_orders)
+        # back in this mesh's numbering) from _LOCAL_ORDER_FROM faces.
+        orders = mesh._local_order.core_orders if mesh.n_faces >= _LOCAL_ORDER_FROM else (np.zeros(0, np.int32),) * 2
+        self._em = _core.ExactGeodesicMesh(mesh.connectivity, np.ascontiguousarray(mesh.edge_lengths), *orders)
         if self._em.n_degenerate:
             warnings.warn(f"ExactSolver: {self._em.n_degenerate} folded zero-area face(s) are not crossed by "
                           "shortest paths; distances just beyond them may be slightly long", GeodesiaWarning, stacklevel=2)
@@ -266,6 +266,13 @@ class ExactSolver:
         if tail is not None:  # from the face-point source into its corner `via`
             faces, bary = np.concatenate([[tail[0]], faces]), np.vstack([tail[1], bary])
         return Path.on_surface(self.mesh, SurfacePoints(faces, bary))
+
+
+# Below this many faces a sweep's records fit in the caches in any order (renumbering gained
+# spot and fertility 1.5-4 %), while building the order and the core's renumbered copy was over a
+# quarter of the solver's peak memory (spot: 0.9 of 3.2 MiB; the issue asks for half of
+# pygeodesic's, 6.4 MiB there).
+_LOCAL_ORDER_FROM = 10_000
 
 
 def _usable_cores() -> int:
