@@ -480,17 +480,19 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   auto vertex_of = [&](index_t h, int k) { return em.half_edges[h].vertex[k]; };  // k: 0 A, 1 B, 2 C
   // Where each vertex's best path came from: a face and the direction back along the path, as an
   // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
-  // While sweeping the direction is kept as a vector (`in_direction`, any length): a vertex
-  // improves about 14 times a sweep (ogre), and its atan2 was 15 % of the instructions; the
-  // angle is taken where a fan is emitted and, once per vertex, at the end.
   // With the distance σ at the path's last bend (`in_sigma`) and that bend's vertex (`in_origin`,
   // -1: the source point), this is all a straight back-trace needs to rebuild the exact path.
+  // While sweeping the direction is kept as a vector of any length (x in `in_angle` itself, y in
+  // `in_direction_y`: 8 bytes a vertex, not 16 — each thread has its own arrays): a vertex
+  // improves about 14 times a sweep (ogre), and its atan2 was 15 % of the instructions; the
+  // angle is taken where a fan is emitted and, once per vertex, at the end.
   std::vector<index_t>& in_face = r.in_face;
   std::vector<double>& in_angle = r.in_angle;
   in_face.assign(n, -1);
-  in_angle.assign(n, 0.0);
-  std::vector<Vec2> in_direction(n, Vec2{1, 0});
-  auto arrival_angle = [&](index_t v) { return std::atan2(in_direction[v].y, in_direction[v].x); };
+  in_angle.assign(n, 1.0);
+  std::vector<double> in_direction_y(n, 0.0);
+  auto direction_of = [&](index_t v) { return Vec2{in_angle[v], in_direction_y[v]}; };
+  auto arrival_angle = [&](index_t v) { return std::atan2(in_direction_y[v], in_angle[v]); };
   r.in_sigma.assign(n, 0.0);
   r.in_origin.assign(n, -1);
   // `direction` is a callable: only worked out when the value improves.
@@ -502,7 +504,8 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       // seen through a window that wraps around v, whose recorded direction is meaningless.
       if (!(value > d[v] - 1e-12 * em.scale)) {
         in_face[v] = face;
-        in_direction[v] = direction();
+        const Vec2 dir = direction();
+        in_angle[v] = dir.x, in_direction_y[v] = dir.y;
         r.in_sigma[v] = sigma;
         r.in_origin[v] = origin;
       }
@@ -511,7 +514,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       if (em.pseudo_source[v]) {
         queue.push(value, ~static_cast<std::int64_t>(v));
         if (par && (par->sides[v] >> (1 - me) & 1) && !seeding && !applying_news)
-          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, in_direction[v], r.in_sigma[v], xi});
+          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, direction_of(v), r.in_sigma[v], xi});
       }
     }
   };
@@ -944,7 +947,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   }
   for (index_t v = 0; v < n; ++v) {
     if (d[v] > R) d[v] = kInf, r.label[v] = -1;
-    if (in_face[v] >= 0) in_angle[v] = arrival_angle(v);
+    in_angle[v] = in_face[v] >= 0 ? arrival_angle(v) : 0.0;
   }
   return r;
 }
