@@ -218,9 +218,7 @@ struct SweepScratch {
 // pseudo-source with faces on both sides (each thread emits the vertex's fan over its own faces).
 struct VertexNews {
   index_t v, label, face, origin;
-  double value;
-  Vec2 direction;
-  double sigma, xi;
+  double value, angle, sigma, xi;
 };
 
 // A sweep by two threads: each propagates the windows on its own faces (per-half-edge state is
@@ -482,21 +480,14 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   // angle in the frame of the face's half-edge leaving the vertex (-1: unknown, emit a full fan).
   // With the distance σ at the path's last bend (`in_sigma`) and that bend's vertex (`in_origin`,
   // -1: the source point), this is all a straight back-trace needs to rebuild the exact path.
-  // While sweeping the direction is kept as a vector of any length (x in `in_angle` itself, y in
-  // `in_direction_y`: 8 bytes a vertex, not 16 — each thread has its own arrays): a vertex
-  // improves about 14 times a sweep (ogre), and its atan2 was 15 % of the instructions; the
-  // angle is taken where a fan is emitted and, once per vertex, at the end.
   std::vector<index_t>& in_face = r.in_face;
   std::vector<double>& in_angle = r.in_angle;
   in_face.assign(n, -1);
-  in_angle.assign(n, 1.0);
-  std::vector<double> in_direction_y(n, 0.0);
-  auto direction_of = [&](index_t v) { return Vec2{in_angle[v], in_direction_y[v]}; };
-  auto arrival_angle = [&](index_t v) { return std::atan2(in_direction_y[v], in_angle[v]); };
+  in_angle.assign(n, 0.0);
   r.in_sigma.assign(n, 0.0);
   r.in_origin.assign(n, -1);
-  // `direction` is a callable: only worked out when the value improves.
-  auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& direction, double sigma,
+  // `angle` is a callable: the direction is only worked out (atan2) when the value improves.
+  auto relax_with = [&](index_t v, double value, index_t label, index_t face, auto&& angle, double sigma,
                         index_t origin, double xi) {
     if (value < d[v] && value - xi <= R) {
       if (approximate) xi_v[v] = xi;
@@ -504,8 +495,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       // seen through a window that wraps around v, whose recorded direction is meaningless.
       if (!(value > d[v] - 1e-12 * em.scale)) {
         in_face[v] = face;
-        const Vec2 dir = direction();
-        in_angle[v] = dir.x, in_direction_y[v] = dir.y;
+        in_angle[v] = angle();
         r.in_sigma[v] = sigma;
         r.in_origin[v] = origin;
       }
@@ -514,23 +504,23 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       if (em.pseudo_source[v]) {
         queue.push(value, ~static_cast<std::int64_t>(v));
         if (par && (par->sides[v] >> (1 - me) & 1) && !seeding && !applying_news)
-          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, direction_of(v), r.in_sigma[v], xi});
+          out_news.push_back({v, label, in_face[v], r.in_origin[v], value, in_angle[v], r.in_sigma[v], xi});
       }
     }
   };
-  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, Vec2 direction = {1, 0},
+  auto relax = [&](index_t v, double value, index_t label, index_t face = -1, double angle = 0.0,
                    double sigma = 0.0, index_t origin = -1, double xi = 0.0) {
-    relax_with(v, value, label, face, [direction] { return direction; }, sigma, origin, xi);
+    relax_with(v, value, label, face, [angle] { return angle; }, sigma, origin, xi);
   };
-  // The direction to point q (in the frame of half-edge h) seen from corner k of h's face, in
-  // the frame of the half-edge leaving that corner (corner at 0, next corner on +x), scaled by
-  // that half-edge's length.
-  auto direction_from = [&](index_t h, int k, Vec2 q) {
+  // The angle of point q (in the frame of half-edge h) seen from corner k of h's face, in the
+  // frame of the half-edge leaving that corner (corner at 0, next corner on +x).
+  auto angle_from = [&](index_t h, int k, Vec2 q) {
     const ExactGeodesicMesh::HalfEdge& he = em.half_edges[h];
     const Vec2 pts[3] = {{0, 0}, {he.length, 0}, {he.cx, he.cy}};
-    const Vec2 o = pts[k], e = pts[(k + 1) % 3] - o;
+    const Vec2 o = pts[k], nxt = pts[(k + 1) % 3];
+    const Vec2 u = (1.0 / norm(nxt - o)) * (nxt - o);
     const Vec2 rel = q - o;
-    return Vec2{dot(rel, e), cross(e, rel)};
+    return std::atan2(cross(u, rel), dot(rel, u));
   };
   // Drops a window dominated at its ends by paths through the edge's endpoints (vertex filter),
   // given its values at b0 and b1.
@@ -723,7 +713,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       return;
     }
     const index_t begin = em.fan_offsets[v], end = em.fan_offsets[v + 1];
-    const double alpha = in_face[v] >= 0 ? em.fan_angle(v, in_face[v], arrival_angle(v)) : std::nan("");
+    const double alpha = in_face[v] >= 0 ? em.fan_angle(v, in_face[v], in_angle[v]) : std::nan("");
     const bool known = !std::isnan(alpha);
     const double total = em.total_angle[v];
     const bool boundary = end > begin && em.fan_is_open(v);
@@ -773,7 +763,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       const Vec2 p = s.bary[1] * Vec2{he.length, 0} + s.bary[2] * Vec2{he.cx, he.cy};
       const Vec2 corners[3] = {{0, 0}, {he.length, 0}, {he.cx, he.cy}};
       for (int i = 0; i < 3; ++i)
-        relax(m.faces[3 * s.face + i], norm(corners[i] - p), s.label, s.face, direction_from(3 * s.face, i, p), 0.0, -1);
+        relax(m.faces[3 * s.face + i], norm(corners[i] - p), s.label, s.face, angle_from(3 * s.face, i, p), 0.0, -1);
       emit_from_point(s.face, -1, s.bary, 0.0, s.label, -1);
     }
   }
@@ -797,7 +787,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     par->exchange.post(1 - me, out_windows, out_news);
     if (!par->exchange.collect(me, in_windows, in_news)) return;
     applying_news = true;
-    for (const VertexNews& n : in_news) relax(n.v, n.value, n.label, n.face, n.direction, n.sigma, n.origin, n.xi);
+    for (const VertexNews& n : in_news) relax(n.v, n.value, n.label, n.face, n.angle, n.sigma, n.origin, n.xi);
     applying_news = false;
     for (const Window& w : in_windows) push_window(w);
     in_windows.clear(), in_news.clear();
@@ -845,10 +835,10 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
         const int c = corner_of(m, f, v);
         const index_t hb = 3 * f + c, hc = 3 * f + (c + 2) % 3;  // v -> B and C -> v
         const index_t ub = m.faces[3 * f + (c + 1) % 3], uc = m.faces[3 * f + (c + 2) % 3];
-        // At B the edge back to v leaves B's frame (B -> C) towards its apex v; at C it is C -> v: angle 0.
-        const ExactGeodesicMesh::HalfEdge& bc = em.half_edges[3 * f + (c + 1) % 3];
-        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, Vec2{bc.cx, bc.cy}, d[v], v, vertex_xi(v));
-        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, Vec2{1, 0}, d[v], v, vertex_xi(v));
+        // At B the edge back to v leaves B's frame (B -> C) at B's corner angle; at C it is C -> v: angle 0.
+        relax(ub, d[v] + em.half_edges[hb].length, r.label[v], f, em.corner_angle[3 * f + (c + 1) % 3], d[v], v,
+              vertex_xi(v));
+        relax(uc, d[v] + em.half_edges[hc].length, r.label[v], f, 0.0, d[v], v, vertex_xi(v));
       }
       emit_fan(v);
       continue;
@@ -875,10 +865,10 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     // Endpoint vertices lit by the window.
     const index_t g = w.half_edge / 3;
     if (w.b0 <= tol * l)
-      relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return direction_from(w.half_edge, 0, w.s); }, w.sigma, w.origin,
+      relax_with(va, w.sigma + norm(A - w.s), w.label, g, [&] { return angle_from(w.half_edge, 0, w.s); }, w.sigma, w.origin,
                  w.xi);
     if (w.b1 >= l * (1 - tol))
-      relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return direction_from(w.half_edge, 1, w.s); }, w.sigma, w.origin,
+      relax_with(vb, w.sigma + norm(B - w.s), w.label, g, [&] { return angle_from(w.half_edge, 1, w.s); }, w.sigma, w.origin,
                  w.xi);
     // A zero-area face is a slit along A–B: light passes straight onto its two short sides when
     // the apex lies between A and B; a folded one (apex beyond) is not crossed.
@@ -887,7 +877,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
     const double xc = w.s.x + (C.x - w.s.x) * (-w.s.y) / (C.y - w.s.y);
     const double geometric = w.sigma + norm(C - w.s);
     if (xc >= w.b0 && xc <= w.b1) {
-      relax_with(vc, geometric, w.label, g, [&] { return direction_from(w.half_edge, 2, w.s); }, w.sigma, w.origin, w.xi);
+      relax_with(vc, geometric, w.label, g, [&] { return angle_from(w.half_edge, 2, w.s); }, w.sigma, w.origin, w.xi);
     } else {
       const Vec2 p{xc < w.b0 ? w.b0 : w.b1, 0};
       // A path bent at p. At a window end on the edge's vertex it bends there (that vertex is the
@@ -896,7 +886,7 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       const bool at_a = p.x <= tol * l, at_b = p.x >= l * (1 - tol);
       const index_t bend = at_a ? va : at_b ? vb : w.origin;
       const double bend_sigma = at_a || at_b ? w.sigma + norm(p - w.s) : w.sigma;
-      relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return direction_from(w.half_edge, 2, p); },
+      relax_with(vc, w.sigma + norm(p - w.s) + norm(C - p), w.label, g, [&] { return angle_from(w.half_edge, 2, p); },
                  bend_sigma, bend, w.xi);
     }
     // "One angle" rule: rays entering on the far side of the best path to C, and leaving on
@@ -945,10 +935,8 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
       push_window(child);
     }
   }
-  for (index_t v = 0; v < n; ++v) {
+  for (index_t v = 0; v < n; ++v)
     if (d[v] > R) d[v] = kInf, r.label[v] = -1;
-    in_angle[v] = in_face[v] >= 0 ? arrival_angle(v) : 0.0;
-  }
   return r;
 }
 
