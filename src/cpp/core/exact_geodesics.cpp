@@ -35,12 +35,17 @@ struct Window {
   double xi = 0;   // approximate mode: |D − exact| ≤ xi wherever the window carries a shortest path
 };
 
-inline double window_min(const Window& w) {
-  const double x = std::min(std::max(w.s.x, w.b0), w.b1);
-  return w.sigma + norm(Vec2{x, 0} - w.s);
+inline double window_value(const Window& w, double x) { return w.sigma + norm(Vec2{x, 0} - w.s); }
+
+// The window's smallest value given its values at b0 and b1: at an end, or σ + |s.y| where the
+// source's foot lies inside (a push has the end values already: one square root saved).
+inline double window_min_from_ends(const Window& w, double at_b0, double at_b1) {
+  return w.s.x <= w.b0 ? at_b0 : w.s.x >= w.b1 ? at_b1 : w.sigma - w.s.y;
 }
 
-inline double window_value(const Window& w, double x) { return w.sigma + norm(Vec2{x, 0} - w.s); }
+inline double window_min(const Window& w) {
+  return window_min_from_ends(w, window_value(w, w.b0), window_value(w, w.b1));
+}
 
 // The ray from s through (x, 0) as its x-drift per unit of height (larger leans further to +x).
 inline double ray_slope(Vec2 s, double x) { return (x - s.x) / (-s.y); }
@@ -605,9 +610,8 @@ ExactResult sweep(const ExactGeodesicMesh& em, const std::vector<ExactSource>& s
   auto push_window = [&](Window w) GEODESIA_ALWAYS_INLINE {
     const double l = em.half_edges[w.half_edge].length;
     if (!(w.b1 - w.b0 > tol * l)) return;
-    // The window's minimum from its end values (interior when the source's foot lies inside).
     const double at_b0 = window_value(w, w.b0), at_b1 = window_value(w, w.b1);
-    double key = w.s.x <= w.b0 ? at_b0 : w.s.x >= w.b1 ? at_b1 : w.sigma - w.s.y;
+    double key = window_min_from_ends(w, at_b0, at_b1);
     if (key - w.xi > R || dominated_at_ends(w, at_b0, at_b1) || useless_for_targets(w, key)) return;
     if (!mine(w.half_edge / 3)) {  // the other thread's face (seeds: it makes this window itself)
       if (!seeding) out_windows.push_back(w);
